@@ -19,6 +19,7 @@ solver_sources = files(
   'fortran/slick_neighbours.f90',
   'fortran/slick_equations.f90',
   'fortran/slick_boundary.f90',
+  'fortran/slick_health.f90',
   'fortran/slick_scene.f90',
   'fortran/slick_files.f90',
   'fortran/slick_output.f90',

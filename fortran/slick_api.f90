@@ -127,7 +127,7 @@ contains
     real(c_double), intent(out) :: wall_time, max_courant, stable_time_step, fay_final
     integer(c_int), intent(out) :: collisions
     wall_time = last_run%wall_time
-    max_courant = last_run%max_courant
+    max_courant = last_run%health%max_courant
     stable_time_step = last_run%stable_time_step
     fay_final = last_run%fay_final
     collisions = last_run%collisions

@@ -4,6 +4,7 @@
 !> Groups: &scene (geometry), &fluid (oil, water, gravity), &sph (discretisation),
 !> &time, &boundary (planes and collisions), &output. Any variable may be left out.
 module slick_case
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use slick_kinds, only: dp, pi, message_length, path_length
   use slick_status, only: status_ok, status_bad_syntax, status_bad_value, status_output_failed
   use slick_namelist, only: namelist_group, read_text_file, parse_groups, names_in_listing, &
@@ -62,7 +63,7 @@ module slick_case
   end type sph_config
 
   type, public :: time_config
-    real(dp) :: time_step = 1.41e-4_dp       !< s, fixed
+    real(dp) :: time_step = 1.41e-4_dp       !< s, fixed; 0 chooses it from the CFL limit
     real(dp) :: end_time = unset             !< s, default t_f of Eq. 10
     character(len=name_length) :: integrator = 'euler'  !< or 'symplectic_euler', 'leapfrog'
     real(dp) :: cfl_number = 0.25_dp         !< warn when dt exceeds this fraction of h/c
@@ -85,7 +86,18 @@ module slick_case
     integer :: series_every = 1              !< steps between rows of series.csv
     integer :: snapshot_every = 0            !< steps between VTK snapshots, 0 = none
     logical :: progress = .true.             !< print progress lines while running
+    integer :: checkpoint_every = 0          !< steps between checkpoints, 0 = none
   end type output_config
+
+  !> Limits of the run-time health checks (slick_health); a run that breaks one stops.
+  type, public :: checks_config
+    real(dp) :: density_tolerance = 0.5_dp   !< largest |rho/rho0 - 1|
+    real(dp) :: courant_limit = 1.0_dp       !< largest dt (c + |v|) / h during the run
+    real(dp) :: min_neighbours = 4.0_dp      !< fewest neighbours per particle, on average
+    real(dp) :: max_neighbours = 200.0_dp    !< most neighbours per particle, on average
+    real(dp) :: min_spacing_ratio = 1.0e-4_dp !< closest approach of two particles / dx
+    integer :: check_every = 10              !< steps between the pair and plane checks
+  end type checks_config
 
   type :: case_config
     character(len=path_length) :: path = ''  !< the file read, as named to the user
@@ -95,6 +107,7 @@ module slick_case
     type(time_config) :: time
     type(boundary_config) :: boundary
     type(output_config) :: output
+    type(checks_config) :: checks
   end type case_config
 
   ! The namelist groups are read into and written from these module variables; the names
@@ -116,8 +129,11 @@ module slick_case
   real(dp) :: plane_x(max_planes), plane_y(max_planes)
   real(dp) :: plane_normal_x(max_planes), plane_normal_y(max_planes)
   character(len=path_length) :: run_name, output_root
-  integer :: series_every, snapshot_every
+  integer :: series_every, snapshot_every, checkpoint_every
   logical :: progress
+  real(dp) :: density_tolerance, courant_limit, min_neighbours, max_neighbours
+  real(dp) :: min_spacing_ratio
+  integer :: check_every
 
   namelist /scene/ tank_length, tank_height, plane_level, column_width, column_height, &
     column_centre, spread_centre, particle_spacing, water
@@ -129,9 +145,12 @@ module slick_case
   namelist /time/ time_step, end_time, integrator, cfl_number
   namelist /boundary/ restitution, particle_radius, plane_count, plane_x, plane_y, &
     plane_normal_x, plane_normal_y
-  namelist /output/ run_name, output_root, series_every, snapshot_every, progress
+  namelist /output/ run_name, output_root, series_every, snapshot_every, progress, &
+    checkpoint_every
+  namelist /checks/ density_tolerance, courant_limit, min_neighbours, max_neighbours, &
+    min_spacing_ratio, check_every
 
-  character(len=*), parameter :: group_names = '&scene, &fluid, &sph, &time, &boundary, &output'
+  character(len=*), parameter :: group_names = '&scene, &fluid, &sph, &time, &boundary, &output, &checks'
 
 contains
 
@@ -193,6 +212,7 @@ contains
       if (ios == 0) write (unit, nml=time, iostat=ios, iomsg=io_message)
       if (ios == 0) write (unit, nml=boundary, iostat=ios, iomsg=io_message)
       if (ios == 0) write (unit, nml=output, iostat=ios, iomsg=io_message)
+      if (ios == 0) write (unit, nml=checks, iostat=ios, iomsg=io_message)
       close (unit)
     end if
     if (ios /= 0) then
@@ -237,6 +257,9 @@ contains
     case ('output')
       read (record, nml=output, iostat=ios, iomsg=io_message)
       write (listing, nml=output, delim='apostrophe', iostat=listing_status)
+    case ('checks')
+      read (record, nml=checks, iostat=ios, iomsg=io_message)
+      write (listing, nml=checks, delim='apostrophe', iostat=listing_status)
     case default
       status = status_bad_syntax
       message = trim(label)//': unknown group &'//group//' (known groups: '//group_names//')'
@@ -379,14 +402,18 @@ contains
       call within('sph', 'neighbour_skin', p%neighbour_skin, 0.0_dp, 1.0_dp, &
                   '0 <= neighbour_skin <= 1 (a fraction of the support 2h)')
 
-      call positive('time', 'time_step', t%time_step)
+      if (status == status_ok .and. .not. (t%time_step >= 0.0_dp .and. &
+          ieee_is_finite(t%time_step))) call fail('time', 'time_step', &
+          'allowed: a finite time step > 0 s, or 0 to choose it from the CFL limit, got '// &
+          real_text(t%time_step))
       if (status == status_ok .and. t%end_time == unset) call fail('time', 'end_time', &
           'no default: Eq. 10 needs gravity > 0 and oil_density < water_density; give end_time')
       call positive('time', 'end_time', t%end_time)
       call one_of('time', 'integrator', t%integrator, &
                   [character(len=name_length) :: 'euler', 'symplectic_euler', 'leapfrog'])
       call positive('time', 'cfl_number', t%cfl_number)
-      if (status == status_ok .and. t%end_time / t%time_step > 1.0e9_dp) call fail('time', &
+      if (status == status_ok .and. t%end_time > 1.0e9_dp * t%time_step .and. &
+          t%time_step > 0.0_dp) call fail('time', &
           'time_step', 'end_time / time_step must stay below 1e9 steps')
 
       call within('boundary', 'restitution', b%restitution, 0.0_dp, 1.0_dp, &
@@ -412,6 +439,20 @@ contains
       if (status == status_ok .and. (len_trim(o%run_name) == 0 .or. &
           index(o%run_name, '/') > 0)) call fail('output', 'run_name', &
           'allowed: a non-empty name without "/"')
+      if (status == status_ok .and. o%checkpoint_every < 0) call fail('output', &
+          'checkpoint_every', 'allowed: 0 (none) or a whole number of steps >= 1')
+
+      associate (c => case%checks)
+        call positive('checks', 'density_tolerance', c%density_tolerance)
+        call positive('checks', 'courant_limit', c%courant_limit)
+        call non_negative('checks', 'min_neighbours', c%min_neighbours)
+        if (status == status_ok .and. .not. c%max_neighbours > c%min_neighbours) call fail( &
+            'checks', 'max_neighbours', 'allowed: a number above min_neighbours')
+        call within('checks', 'min_spacing_ratio', c%min_spacing_ratio, 0.0_dp, 1.0_dp, &
+                    '0 <= min_spacing_ratio <= 1')
+        if (status == status_ok .and. c%check_every < 0) call fail('checks', 'check_every', &
+            'allowed: 0 (only the per-step checks) or a whole number of steps >= 1')
+      end associate
     end associate
 
   contains
@@ -426,16 +467,16 @@ contains
       character(len=*), intent(in) :: group, name
       real(dp), intent(in) :: value
       if (status /= status_ok) return
-      if (.not. (value > 0.0_dp)) call fail(group, name, &
-          'allowed: '//name//' > 0, got '//real_text(value))
+      if (.not. (value > 0.0_dp .and. ieee_is_finite(value))) call fail(group, name, &
+          'allowed: a finite '//name//' > 0, got '//real_text(value))
     end subroutine positive
 
     subroutine non_negative(group, name, value)
       character(len=*), intent(in) :: group, name
       real(dp), intent(in) :: value
       if (status /= status_ok) return
-      if (.not. (value >= 0.0_dp)) call fail(group, name, &
-          'allowed: '//name//' >= 0, got '//real_text(value))
+      if (.not. (value >= 0.0_dp .and. ieee_is_finite(value))) call fail(group, name, &
+          'allowed: a finite '//name//' >= 0, got '//real_text(value))
     end subroutine non_negative
 
     subroutine within(group, name, value, low, high, allowed)
@@ -531,6 +572,12 @@ contains
     associate (o => case%output)
       run_name = o%run_name; output_root = o%output_root; series_every = o%series_every
       snapshot_every = o%snapshot_every; progress = o%progress
+      checkpoint_every = o%checkpoint_every
+    end associate
+    associate (c => case%checks)
+      density_tolerance = c%density_tolerance; courant_limit = c%courant_limit
+      min_neighbours = c%min_neighbours; max_neighbours = c%max_neighbours
+      min_spacing_ratio = c%min_spacing_ratio; check_every = c%check_every
     end associate
   end subroutine to_namelist
 
@@ -568,6 +615,12 @@ contains
     associate (o => case%output)
       o%run_name = run_name; o%output_root = output_root; o%series_every = series_every
       o%snapshot_every = snapshot_every; o%progress = progress
+      o%checkpoint_every = checkpoint_every
+    end associate
+    associate (c => case%checks)
+      c%density_tolerance = density_tolerance; c%courant_limit = courant_limit
+      c%min_neighbours = min_neighbours; c%max_neighbours = max_neighbours
+      c%min_spacing_ratio = min_spacing_ratio; c%check_every = check_every
     end associate
   end subroutine from_namelist
 

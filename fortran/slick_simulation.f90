@@ -2,9 +2,8 @@
 !> lines, and the run directory with its outputs.
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
-  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite, ieee_value, ieee_quiet_nan
   use slick_kinds, only: dp, i8, message_length, path_length
-  use slick_status, only: status_ok, status_output_failed, status_unstable
+  use slick_status, only: status_ok, status_output_failed
   use slick_case, only: case_config, write_case, fay_diameter, effective_gravity
   use slick_particles, only: particle_set
   use slick_scene, only: build_model, build_particles, build_planes
@@ -14,6 +13,7 @@ module slick_simulation
                           summary_entry, partial_suffix
   use slick_files, only: make_directories, replace_file, remove_file
   use slick_kernels, only: kernel_support_factor
+  use slick_health, only: health_limits, health_record, check_health
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
@@ -29,7 +29,8 @@ module slick_simulation
     type(particle_set) :: particles          !< the state at the end of the run
     real(dp) :: wall_time = 0.0_dp           !< s, set-up, time loop and output
     real(dp) :: loop_time = 0.0_dp           !< s, the time loop alone
-    real(dp) :: max_courant = 0.0_dp         !< largest dt (c + |v|) / h seen
+    type(health_record) :: health            !< extremes the health checks saw
+    real(dp) :: time_step = 0.0_dp           !< s, the step the run used
     real(dp) :: stable_time_step = 0.0_dp    !< s, the limit checked before the run
     real(dp) :: fay_final = 0.0_dp           !< m, Fay's diameter at the final time
     character(len=message_length) :: warning = ''
@@ -49,9 +50,9 @@ contains
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
     type(solver_state) :: state
+    type(health_limits) :: limits
     integer :: total_steps, rows, next_progress, k
     integer(i8) :: clock_start, clock_now, clock_rate, loop_start
-    real(dp) :: courant
     logical :: ok, echo
 
     status = status_ok
@@ -87,14 +88,17 @@ contains
     if (status /= status_ok) return
 
     record%stable_time_step = time_step_limit(case, state%particles)
-    if (case%time%time_step > record%stable_time_step) then
-      write (record%warning, '(a,es10.3,a,es10.3,a)') 'time_step = ', case%time%time_step, &
+    if (case%time%time_step == 0.0_dp) state%time_step = record%stable_time_step
+    record%time_step = state%time_step
+    limits = limits_of(case)
+    if (state%time_step > record%stable_time_step) then
+      write (record%warning, '(a,es10.3,a,es10.3,a)') 'time_step = ', state%time_step, &
         ' s exceeds the stability limit ', record%stable_time_step, &
         ' s (CFL, force and viscous limits of the initial state)'
       if (echo) write (output_unit, '(a)') 'warning: '//trim(record%warning)
     end if
 
-    total_steps = max(1, ceiling(case%time%end_time / case%time%time_step - 1.0e-9_dp))
+    total_steps = max(1, ceiling(case%time%end_time / state%time_step - 1.0e-9_dp))
     rows = total_steps / case%output%series_every + 2
     allocate (record%time(rows), record%diameter(rows), record%left_front(rows), &
               record%right_front(rows))
@@ -108,16 +112,13 @@ contains
     call system_clock(loop_start)
     do while (state%step < total_steps)
       call advance(state)
-      courant = courant_number(state)
-      if (.not. ieee_is_finite(courant)) then
-        status = status_unstable
-        write (message, '(a,i0,a,es10.3,a)') trim(case%path)//': the run diverged (non-finite or non-positive '// &
-          'density or smoothing length) at step ', state%step, ' (t = ', state%step * state%time_step, &
-          ' s); reduce time_step or raise av_alpha'
+      call check_health(limits, state%particles, state%pairs, state%planes, state%time_step, &
+                        state%step, state%step * state%time_step, record%health, status, message)
+      if (status /= status_ok) then
+        message = trim(case%path)//': '//message
         call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
         return
       end if
-      record%max_courant = max(record%max_courant, courant)
       if (mod(state%step, case%output%series_every) == 0 .or. state%step == total_steps) &
         call store_row()
       if (case%output%snapshot_every > 0) then
@@ -204,46 +205,46 @@ contains
     diameter = 2.0_dp * max(centre - left, right - centre)
   end subroutine slick_diameter
 
-  !> The largest stable fixed time step for the initial state, in s: the CFL limit
-  !> cfl_number h / c, the force limit 0.25 sqrt(h / g) and the viscous limit
-  !> 0.125 h**2 / nu (Monaghan 1992; Morris et al. 1997).
+  !> The largest stable fixed time step for the run, in s: the CFL limit
+  !> cfl_number h / (c + v), the force limit 0.25 sqrt(h / g) and the viscous limit
+  !> 0.125 h**2 / nu (Monaghan 1992; Morris et al. 1997), with h and c of the initial
+  !> state and v = sqrt(2 g h0) the speed of a free fall from the column's top, the
+  !> fastest the collapse can make the fluid (the initial state is at rest).
   pure real(dp) function time_step_limit(case, particles)
     type(case_config), intent(in) :: case
     type(particle_set), intent(in) :: particles
     real(dp) :: h_min, c_max, g
     integer :: n
     n = particles%mobile
-    h_min = minval(particles%smoothing_length(1:n))
-    c_max = maxval(particles%sound_speed(1:n))
-    time_step_limit = case%time%cfl_number * h_min / c_max
     g = effective_gravity(case)
+    h_min = minval(particles%smoothing_length(1:n))
+    c_max = maxval(particles%sound_speed(1:n)) + sqrt(2.0_dp * g * case%scene%column_height)
+    time_step_limit = case%time%cfl_number * h_min / c_max
     if (g > 0.0_dp) time_step_limit = min(time_step_limit, 0.25_dp * sqrt(h_min / g))
     if (case%fluid%oil_viscosity > 0.0_dp .and. case%sph%laminar_viscosity) &
       time_step_limit = min(time_step_limit, 0.125_dp * h_min**2 * case%fluid%oil_density &
                                              / case%fluid%oil_viscosity)
   end function time_step_limit
 
-  !> max over the moving particles of dt (c + |v|) / h; NaN when the state is not finite
-  !> or not physical, which the caller takes as divergence.
-  real(dp) function courant_number(state)
-    type(solver_state), intent(in) :: state
-    integer :: n
-    n = state%particles%mobile
-    associate (p => state%particles)
-      courant_number = state%time_step * maxval((p%sound_speed(1:n) + hypot(p%vx(1:n), &
-        p%vy(1:n))) / p%smoothing_length(1:n))
-      ! maxval skips NaN; a NaN anywhere in the positions must still stop the run, and so
-      ! must a density or smoothing length driven to zero or below.
-      if (.not. ieee_is_finite(sum(p%x(1:n)) + sum(p%y(1:n)) + sum(p%density(1:n))) &
-          .or. any(p%density(1:n) <= 0.0_dp) .or. any(p%smoothing_length(1:n) <= 0.0_dp)) &
-        courant_number = ieee_value(1.0_dp, ieee_quiet_nan)
-    end associate
-  end function courant_number
+  !> The health limits of the case, in the solver's units.
+  pure type(health_limits) function limits_of(case) result(limits)
+    type(case_config), intent(in) :: case
+    limits%rest_density = case%fluid%oil_density
+    limits%density_tolerance = case%checks%density_tolerance
+    limits%courant_limit = case%checks%courant_limit
+    if (case%sph%laminar_viscosity) &
+      limits%kinematic_viscosity = case%fluid%oil_viscosity / case%fluid%oil_density
+    limits%min_neighbours = case%checks%min_neighbours
+    limits%max_neighbours = case%checks%max_neighbours
+    limits%min_spacing = case%checks%min_spacing_ratio * case%scene%particle_spacing
+    limits%domain_margin = case%scene%particle_spacing
+    limits%check_every = case%checks%check_every
+  end function limits_of
 
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(24)
+    type(summary_entry) :: entries(28)
     integer :: last, threads
     last = size(record%time)
     threads = 1
@@ -254,9 +255,9 @@ contains
     entries(4) = integer_entry('oil_particles', record%oil_particles)
     entries(5) = integer_entry('water_particles', record%water_particles)
     entries(6) = integer_entry('steps', record%steps)
-    entries(7) = real_entry('time_step_s', case%time%time_step)
+    entries(7) = real_entry('time_step_s', record%time_step)
     entries(8) = real_entry('stable_time_step_s', record%stable_time_step)
-    entries(9) = real_entry('max_courant', record%max_courant)
+    entries(9) = real_entry('max_courant', record%health%max_courant)
     entries(10) = real_entry('end_time_s', record%time(last))
     entries(11) = real_entry('diameter_m', record%diameter(last))
     entries(12) = real_entry('fay_diameter_m', record%fay_final)
@@ -273,6 +274,10 @@ contains
     entries(22) = integer_entry('neighbour_builds', record%neighbour_builds)
     entries(23) = text_entry('warning', record%warning)
     entries(24) = text_entry('solver', 'slick_sph')
+    entries(25) = real_entry('max_density_deviation', record%health%max_density_deviation)
+    entries(26) = real_entry('min_pair_distance_m', record%health%min_pair_distance)
+    entries(27) = real_entry('min_mean_neighbours', record%health%min_mean_neighbours)
+    entries(28) = real_entry('max_mean_neighbours', record%health%max_mean_neighbours)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

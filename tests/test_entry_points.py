@@ -1,6 +1,7 @@
 """The executable and pyslick.run give the same numbers; run directories are complete."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -91,7 +92,10 @@ def test_divergence_is_reported_without_complete_looking_output(executable, tmp_
 """, "diverge.nml")
     completed = run_executable(executable, case, tmp_path)
     assert completed.returncode == 7, completed.stdout + completed.stderr
-    assert "the run diverged" in completed.stderr and "time_step" in completed.stderr
+    # The health checks stop it with the step, the time, the check and a remedy.
+    assert re.search(r"unstable at step \d+ \(t = +[0-9.E+-]+ s\)", completed.stderr), \
+        completed.stderr
+    assert "reduce time_step" in completed.stderr
     assert "exceeds the stability limit" in completed.stdout
     leftovers = sorted(p.name for p in (tmp_path / "runs" / "diverge").iterdir())
     assert leftovers == []

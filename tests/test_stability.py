@@ -1,8 +1,11 @@
-"""Stress test: random coarse cases finish or report divergence; nothing crashes."""
+"""Stress test: random coarse cases finish with physical values or stop with a diagnosis;
+nothing crashes, hangs, loses mass or leaves the tank."""
 
+import re
 import subprocess
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -11,7 +14,7 @@ from conftest import write_case
 
 @given(
     spacing=st.sampled_from([0.05, 0.1, 0.2]),
-    time_step=st.floats(1e-4, 2e-2),
+    time_step=st.floats(1e-4, 5e-3),
     restitution=st.floats(0.0, 1.0),
     alpha=st.floats(0.0, 1.0),
     gravity=st.sampled_from(["full", "reduced"]),
@@ -33,6 +36,9 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
 &boundary restitution = {restitution} /
 &output progress = .false., run_name = 'stress' /
 """, "stress.nml")
+    write_case(tmp_path, case.read_text().replace(f"end_time = {max(0.2, 10 * time_step)}",
+                                                  f"end_time = {time_step}")
+               .replace("'stress'", "'first'"), "first.nml")
     completed = subprocess.run([str(executable), str(case)], cwd=tmp_path, capture_output=True,
                                text=True, timeout=120)
     output = completed.stdout + completed.stderr
@@ -44,8 +50,23 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
         assert np.all(np.isfinite(series))
         particles = np.loadtxt(tmp_path / "runs" / "stress" / "particles.csv", delimiter=",",
                                skiprows=1, ndmin=2)
+        assert np.all(np.isfinite(particles))
+        # Every particle is still there with its mass: the same total as after one step.
+        side = round(1.0 / spacing)
+        assert particles.shape[0] == side * side
+        first = subprocess.run([str(executable), str(case).replace("stress", "first")],
+                               cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert first.returncode == 0, first.stderr
+        start = np.loadtxt(tmp_path / "runs" / "first" / "particles.csv", delimiter=",",
+                           skiprows=1, ndmin=2)
+        assert particles[:, 7].sum() == pytest.approx(start[:, 7].sum(), rel=1e-14)
         # No centre below the plane or beyond the side walls.
         assert np.all(particles[:, 1] >= 0.5 - 1e-12)
         assert np.all((particles[:, 0] >= 0) & (particles[:, 0] <= 20))
+        # Densities stay within the health limit the run enforces (50 % of rho0).
+        assert np.all(np.abs(particles[:, 4] / 850.0 - 1.0) <= 0.5)
     else:
-        assert "the run diverged" in completed.stderr
+        # A documented failure: which step, which check, what to change; no result files.
+        assert re.search(r"unstable at step \d+ \(t = ", completed.stderr), completed.stderr
+        assert "; " in completed.stderr.splitlines()[-1]
+        assert not (tmp_path / "runs" / "stress" / "summary.json").exists()

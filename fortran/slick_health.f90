@@ -1,0 +1,210 @@
+!> Run-time health checks of the solver state, cheap enough to stay on in every run.
+!>
+!> A weakly compressible SPH run that goes wrong usually shows it some steps before it
+!> produces NaN: a density far from the rest density, a Courant number past 1, particles
+!> pushed through a plane, pairs collapsing onto each other (tensile instability), or a
+!> neighbourhood that empties (the fluid flew apart) or swells (h ran away). Each check
+!> names the step, the time, the particle and the limit it broke, and suggests a remedy.
+!>
+!> The O(N) checks run every step; those over the pairs or the planes every
+!> `check_every` steps (they cost about as much as one pass over the pairs).
+module slick_health
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
+  use slick_kinds, only: dp, message_length
+  use slick_status, only: status_ok, status_unstable
+  use slick_particles, only: particle_set
+  use slick_neighbours, only: pair_list
+  use slick_boundary, only: plane_set, distance_to_plane
+  implicit none
+  private
+  public :: health_limits, health_record, check_health, courant_number
+
+  !> What a healthy state stays within; set from the case's &checks group.
+  type :: health_limits
+    real(dp) :: rest_density = 850.0_dp       !< kg/m3
+    real(dp) :: density_tolerance = 0.5_dp    !< largest |rho/rho0 - 1|
+    real(dp) :: courant_limit = 1.0_dp        !< largest dt (c + |v|) / h
+    real(dp) :: kinematic_viscosity = 0.0_dp  !< m2/s, for the viscous limit (0: none)
+    real(dp) :: min_neighbours = 4.0_dp       !< fewest neighbours per particle, on average
+    real(dp) :: max_neighbours = 200.0_dp     !< most neighbours per particle, on average
+    real(dp) :: min_spacing = 0.0_dp          !< m, closest two particles may come
+    real(dp) :: domain_margin = 0.0_dp        !< m, how far behind a plane a centre may be
+    integer :: check_every = 10               !< steps between the pair and plane checks
+  end type health_limits
+
+  !> The extremes the checks saw, reported in the run's summary.
+  type :: health_record
+    real(dp) :: max_density_deviation = 0.0_dp  !< largest |rho/rho0 - 1|
+    real(dp) :: max_courant = 0.0_dp
+    real(dp) :: min_pair_distance = huge(1.0_dp)  !< m
+    real(dp) :: min_mean_neighbours = huge(1.0_dp)
+    real(dp) :: max_mean_neighbours = 0.0_dp
+  end type health_record
+
+contains
+
+  !> Check the state after `step` steps (time `time`, s). On failure `status` is
+  !> status_unstable and `message` says what broke, where, and what to change.
+  subroutine check_health(limits, particles, pairs, planes, time_step, step, time, record, &
+                          status, message)
+    type(health_limits), intent(in) :: limits
+    type(particle_set), intent(in) :: particles
+    type(pair_list), intent(in) :: pairs
+    type(plane_set), intent(in) :: planes
+    real(dp), intent(in) :: time_step, time
+    integer, intent(in) :: step
+    type(health_record), intent(inout) :: record
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    integer :: n, a, b, k, pair, plane
+    real(dp) :: deviation, courant, mean, distance, deepest
+    character(len=message_length) :: where, detail
+
+    status = status_ok
+    message = ''
+    n = particles%mobile
+    write (where, '(a,i0,a,es10.3,a)') 'unstable at step ', step, ' (t = ', time, ' s)'
+
+    associate (p => particles)
+      ! A NaN anywhere must stop the run; the sums find one without a pass per array.
+      if (.not. ieee_is_finite(sum(p%x(1:n)) + sum(p%y(1:n)) + sum(p%vx(1:n)) &
+                               + sum(p%vy(1:n)) + sum(p%density(1:n)) &
+                               + sum(p%smoothing_length(1:n)))) then
+        do a = 1, n
+          if (.not. all(ieee_is_finite([p%x(a), p%y(a), p%vx(a), p%vy(a), p%density(a), &
+                                        p%smoothing_length(a)]))) exit
+        end do
+        call fail(a, 'its position, velocity, density or smoothing length is not finite '// &
+                  '(the run diverged)', 'reduce time_step or raise av_alpha')
+        return
+      end if
+      if (any(p%smoothing_length(1:n) <= 0.0_dp)) then
+        a = minloc(p%smoothing_length(1:n), dim=1)
+        write (detail, '(a,es10.3,a)') 'its smoothing length fell to ', &
+          p%smoothing_length(a), ' m'
+        call fail(a, detail, 'reduce time_step or set variable_smoothing = .false.')
+        return
+      end if
+
+      a = maxloc(abs(p%density(1:n) - limits%rest_density), dim=1)
+      deviation = abs(p%density(a) / limits%rest_density - 1.0_dp)
+      record%max_density_deviation = max(record%max_density_deviation, deviation)
+      if (deviation > limits%density_tolerance) then
+        write (detail, '(a,es10.3,a,f0.1,a,f0.3,a)') 'density ', p%density(a), &
+          ' kg/m3 is ', 100.0_dp * deviation, ' % off the rest density (&checks '// &
+          'density_tolerance = ', limits%density_tolerance, ')'
+        call fail(a, detail, 'reduce time_step, or raise eos_b (a stiffer fluid) or av_alpha')
+        return
+      end if
+
+      courant = courant_number(p, time_step, a)
+      record%max_courant = max(record%max_courant, courant)
+      if (courant > limits%courant_limit) then
+        write (detail, '(a,f0.3,a,f0.3,a)') 'dt (c + |v|) / h = ', courant, &
+          ' exceeds &checks courant_limit = ', limits%courant_limit, ' (the CFL limit)'
+        call fail(a, detail, 'reduce time_step, or set time_step = 0 to choose it from the '// &
+                  'CFL limit')
+        return
+      end if
+      if (limits%kinematic_viscosity > 0.0_dp) then
+        a = minloc(p%smoothing_length(1:n), dim=1)
+        if (time_step > 0.125_dp * p%smoothing_length(a)**2 / limits%kinematic_viscosity) then
+          write (detail, '(a,es10.3,a)') 'time_step exceeds the viscous limit 0.125 h^2 / nu = ', &
+            0.125_dp * p%smoothing_length(a)**2 / limits%kinematic_viscosity, ' s'
+          call fail(a, detail, 'reduce time_step or set laminar_viscosity = .false.')
+          return
+        end if
+      end if
+    end associate
+
+    if (limits%check_every < 1) return
+    if (mod(step, limits%check_every) /= 0) return
+
+    ! Planes: a centre well behind one has been pushed through it.
+    do plane = 1, planes%count
+      deepest = huge(1.0_dp)
+      do k = 1, n
+        distance = distance_to_plane(planes%x(plane), planes%y(plane), planes%nx(plane), &
+                                     planes%ny(plane), particles%x(k), particles%y(k))
+        if (distance < deepest) then
+          deepest = distance
+          a = k
+        end if
+      end do
+      if (-deepest > limits%domain_margin) then
+        write (detail, '(a,es10.3,a,i0,a)') 'its centre is ', -deepest, ' m behind plane ', &
+          plane, ' (the particle left the domain)'
+        call fail(a, detail, 'reduce time_step')
+        return
+      end if
+    end do
+
+    if (pairs%count == 0) return
+    ! Pairs: the closest two particles, and the neighbours within the support (W > 0).
+    pair = minloc(pairs%r(1:pairs%count), dim=1)
+    record%min_pair_distance = min(record%min_pair_distance, pairs%r(pair))
+    if (pairs%r(pair) < limits%min_spacing) then
+      a = pairs%i(pair)
+      b = pairs%j(pair)
+      write (detail, '(a,i0,a,es10.3,a,es10.3,a)') 'it and particle ', b, ' are ', &
+        pairs%r(pair), ' m apart, under &checks min_spacing_ratio x particle_spacing = ', &
+        limits%min_spacing, ' m (particles clumping: tensile instability)'
+      call fail(a, detail, 'raise smoothing_ratio or av_alpha, or reduce time_step')
+      return
+    end if
+    mean = (2.0_dp * count(pairs%w(1:pairs%moving) > 0.0_dp) &
+            + count(pairs%w(pairs%moving + 1:pairs%count) > 0.0_dp)) / real(max(n, 1), dp)
+    record%min_mean_neighbours = min(record%min_mean_neighbours, mean)
+    record%max_mean_neighbours = max(record%max_mean_neighbours, mean)
+    if (mean < limits%min_neighbours) then
+      write (detail, '(a,f0.2,a,f0.2,a)') 'the particles have ', mean, &
+        ' neighbours on average, under &checks min_neighbours = ', limits%min_neighbours, &
+        ' (the fluid flew apart or h collapsed)'
+      call fail(0, detail, 'reduce time_step or raise smoothing_ratio')
+    else if (mean > limits%max_neighbours) then
+      write (detail, '(a,f0.2,a,f0.2,a)') 'the particles have ', mean, &
+        ' neighbours on average, over &checks max_neighbours = ', limits%max_neighbours, &
+        ' (the smoothing length ran away)'
+      call fail(0, detail, 'reduce time_step or set variable_smoothing = .false.')
+    end if
+
+  contains
+
+    !> The message for particle `culprit` (0: the particles as a whole).
+    subroutine fail(culprit, what, remedy)
+      integer, intent(in) :: culprit
+      character(len=*), intent(in) :: what, remedy
+      character(len=32) :: who
+      status = status_unstable
+      if (culprit > 0) then
+        write (who, '(a,i0)') ', particle ', culprit
+      else
+        who = ''
+      end if
+      message = trim(where)//trim(who)//': '//trim(what)//'; '//remedy
+    end subroutine fail
+
+  end subroutine check_health
+
+  !> max over the moving particles of dt (c + |v|) / h, and the particle where it is.
+  real(dp) function courant_number(particles, time_step, where) result(courant)
+    type(particle_set), intent(in) :: particles
+    real(dp), intent(in) :: time_step
+    integer, intent(out) :: where
+    integer :: a
+    real(dp) :: local
+    courant = 0.0_dp
+    where = 1
+    associate (p => particles)
+      do a = 1, p%mobile
+        local = (p%sound_speed(a) + hypot(p%vx(a), p%vy(a))) / p%smoothing_length(a)
+        if (local > courant) then
+          courant = local
+          where = a
+        end if
+      end do
+    end associate
+    courant = courant * time_step
+  end function courant_number
+
+end module slick_health
