@@ -27,10 +27,10 @@ module slick_api
 contains
 
   !> Read and run a case file; `label` is how messages name it, `quiet` /= 0 silences
-  !> the progress lines.
-  subroutine run(path, label, quiet, status, message)
+  !> the progress lines, `resume` /= 0 goes on from the run directory's checkpoint.
+  subroutine run(path, label, quiet, resume, status, message)
     character(len=*), intent(in) :: path, label
-    integer(c_int), intent(in) :: quiet
+    integer(c_int), intent(in) :: quiet, resume
     integer(c_int), intent(out) :: status
     character(len=512), intent(out) :: message
     type(case_config) :: case
@@ -38,7 +38,7 @@ contains
     call read_case(path, label, case, code, message)
     if (code == status_ok) then
       if (quiet /= 0) case%output%progress = .false.
-      call run_case(case, last_run, code, message)
+      call run_case(case, resume /= 0, last_run, code, message)
     end if
     status = code
   end subroutine run

@@ -15,7 +15,7 @@ module slick_neighbours
   use slick_kinds, only: dp
   implicit none
   private
-  public :: pair_list, find_pairs, refresh_pairs
+  public :: pair_list, restore_pairs, find_pairs, refresh_pairs
 
   !> Pairs (i, j), each listed once, at most one of them fixed (then j); the pairs of two
   !> moving particles come first (1..moving), grouped by i, those with a fixed partner
@@ -178,6 +178,26 @@ contains
     end subroutine grow_fixed
 
   end subroutine find_pairs
+
+  !> Set the list to pairs (i, j), the first `moving` of two moving particles, as a
+  !> checkpoint stored them with the positions and support of their build: the next
+  !> steps then use exactly the list an uninterrupted run would have used.
+  subroutine restore_pairs(i, j, moving, x_built, y_built, support_built, skin, builds, pairs)
+    integer, intent(in) :: i(:), j(:), moving, builds
+    real(dp), intent(in) :: x_built(:), y_built(:), support_built, skin
+    type(pair_list), intent(inout) :: pairs
+    call grow(pairs, max(16, size(i)))
+    pairs%count = size(i)
+    pairs%moving = moving
+    pairs%i(1:size(i)) = i
+    pairs%j(1:size(j)) = j
+    pairs%x_built = x_built
+    pairs%y_built = y_built
+    pairs%support_built = support_built
+    pairs%skin = skin
+    pairs%builds = builds
+    call find_groups(pairs)
+  end subroutine restore_pairs
 
   subroutine find_groups(pairs)
     type(pair_list), intent(inout) :: pairs

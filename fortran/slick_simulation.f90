@@ -3,7 +3,11 @@
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
   use slick_kinds, only: dp, i8, message_length, path_length
-  use slick_status, only: status_ok, status_output_failed
+  use slick_status, only: status_ok, status_output_failed, status_bad_value, status_interrupted
+  use slick_namelist, only: read_text_file
+  use slick_checkpoint, only: write_checkpoint, read_checkpoint, case_fingerprint, &
+                              checkpoint_file
+  use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
   use slick_case, only: case_config, write_case, fay_diameter, effective_gravity
   use slick_particles, only: particle_set
   use slick_scene, only: build_model, build_particles, build_planes
@@ -33,6 +37,8 @@ module slick_simulation
     real(dp) :: time_step = 0.0_dp           !< s, the step the run used
     real(dp) :: stable_time_step = 0.0_dp    !< s, the limit checked before the run
     real(dp) :: fay_final = 0.0_dp           !< m, Fay's diameter at the final time
+    integer :: resumed_from_step = 0         !< the checkpoint's step, 0 for a fresh run
+    integer :: interrupted_by = 0            !< the signal that stopped the run, or 0
     character(len=message_length) :: warning = ''
     character(len=path_length) :: directory = ''
   end type run_record
@@ -43,14 +49,19 @@ module slick_simulation
 
 contains
 
-  !> Run the case to its end time and write its run directory. `echo` prints progress.
-  subroutine run_case(case, record, status, message)
+  !> Run the case to its end time and write its run directory. With `resume`, continue
+  !> from the checkpoint in the run directory. Ctrl-C or SIGTERM stop the run after the
+  !> step in progress: it writes its results so far (summary status "interrupted") and a
+  !> checkpoint to resume from, and returns status_interrupted.
+  subroutine run_case(case, resume, record, status, message)
     type(case_config), intent(in) :: case
+    logical, intent(in) :: resume
     type(run_record), intent(out) :: record
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
     type(solver_state) :: state
     type(health_limits) :: limits
+    character(len=:), allocatable :: case_text, fingerprint
     integer :: total_steps, rows, next_progress, k
     integer(i8) :: clock_start, clock_now, clock_rate, loop_start
     logical :: ok, echo
@@ -81,11 +92,19 @@ contains
       message = trim(record%directory)//': cannot create the run directory'
       return
     end if
-    do k = 1, size(output_files)
-      call remove_file(trim(record%directory)//'/'//trim(output_files(k)))
-    end do
+    ! A resumed run keeps the files of the run it continues (an interrupted one's, say)
+    ! until its own replace them.
+    if (.not. resume) then
+      do k = 1, size(output_files)
+        call remove_file(trim(record%directory)//'/'//trim(output_files(k)))
+      end do
+    end if
     call write_case(case, trim(record%directory)//'/case.nml'//partial_suffix, status, message)
     if (status /= status_ok) return
+    call read_text_file(trim(record%directory)//'/case.nml'//partial_suffix, case_text, status, &
+                        message)
+    if (status /= status_ok) return
+    fingerprint = case_fingerprint(case_text)
 
     record%stable_time_step = time_step_limit(case, state%particles)
     if (case%time%time_step == 0.0_dp) state%time_step = record%stable_time_step
@@ -104,32 +123,68 @@ contains
               record%right_front(rows))
     rows = 0
     call store_row()
+    if (resume) then
+      call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, state, &
+                           record%time, record%diameter, record%left_front, &
+                           record%right_front, rows, record%health, status, message)
+      if (status == status_ok .and. state%step > total_steps) then
+        status = status_bad_value
+        write (message, '(a,i0,a,es10.3,a)') trim(record%directory)//'/'//checkpoint_file// &
+          ': the checkpoint is at step ', state%step, ' (t = ', state%step * state%time_step, &
+          ' s), after end_time; raise end_time to go on from it'
+      end if
+      if (status /= status_ok) then
+        call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
+        return
+      end if
+      record%resumed_from_step = state%step
+    end if
     if (echo) write (output_unit, '(a,i0,a,i0,a,i0,a)') 'slick_sph: ', &
       record%oil_particles, ' oil and ', record%water_particles, ' water particles, ', &
       total_steps, ' steps'
-    next_progress = 1
+    if (echo .and. resume) write (output_unit, '(a,i0)') '  resumed from the checkpoint of step ', &
+      state%step
+    next_progress = 1 + (10 * state%step) / total_steps
 
     call system_clock(loop_start)
+    call catch_signals()
     do while (state%step < total_steps)
       call advance(state)
       call check_health(limits, state%particles, state%pairs, state%planes, state%time_step, &
                         state%step, state%step * state%time_step, record%health, status, message)
       if (status /= status_ok) then
         message = trim(case%path)//': '//message
-        call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
-        return
+        exit
       end if
       if (mod(state%step, case%output%series_every) == 0 .or. state%step == total_steps) &
         call store_row()
       if (case%output%snapshot_every > 0) then
         if (mod(state%step, case%output%snapshot_every) == 0) call snapshot()
-        if (status /= status_ok) return
+        if (status /= status_ok) exit
+      end if
+      if (case%output%checkpoint_every > 0) then
+        if (mod(state%step, case%output%checkpoint_every) == 0) call checkpoint()
+        if (status /= status_ok) exit
       end if
       if (echo .and. state%step * 10 >= next_progress * total_steps) then
         call progress_line()
         next_progress = next_progress + 1
       end if
+      record%interrupted_by = signal_requested()
+      if (record%interrupted_by /= 0) exit
     end do
+    call release_signals()
+    if (status /= status_ok) then
+      call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
+      return
+    end if
+    if (record%interrupted_by /= 0) then
+      ! The checkpoint first, with the series as an uninterrupted run has it; then the
+      ! row of the step reached, for the files written now.
+      call checkpoint()
+      if (status /= status_ok) return
+      if (record%time(rows) < state%step * state%time_step) call store_row()
+    end if
     call system_clock(clock_now)
     record%loop_time = real(clock_now - loop_start, dp) / real(clock_rate, dp)
     record%steps = state%step
@@ -163,8 +218,28 @@ contains
     record%wall_time = real(clock_now - clock_start, dp) / real(clock_rate, dp)
     call write_summary(trim(record%directory)//'/summary.json', summary_of(case, record), &
                        status, message)
+    if (status == status_ok .and. record%interrupted_by /= 0) then
+      status = status_interrupted
+      write (message, '(a,i0,a,es10.3,a)') trim(case%path)//': interrupted by '// &
+        signal_name(record%interrupted_by)//' at step ', state%step, ' (t = ', &
+        state%step * state%time_step, ' s); the results so far are in '// &
+        trim(record%directory)//', and the run goes on from there with --resume'
+    end if
 
   contains
+
+    !> The checkpoint holds the series rows of the regular schedule only: the extra row
+    !> of a final step that is not on it would not be in a longer run's series.
+    subroutine checkpoint()
+      integer :: kept
+      kept = rows
+      if (mod(state%step, case%output%series_every) /= 0 .and. &
+          record%time(rows) == state%step * state%time_step) kept = rows - 1
+      call write_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, state, &
+                            record%time(1:kept), record%diameter(1:kept), &
+                            record%left_front(1:kept), record%right_front(1:kept), &
+                            record%health, status, message)
+    end subroutine checkpoint
 
     subroutine store_row()
       rows = rows + 1
@@ -244,14 +319,15 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(28)
+    type(summary_entry) :: entries(29)
     integer :: last, threads
     last = size(record%time)
     threads = 1
     !$ threads = omp_get_max_threads()
     entries(1) = text_entry('case', case%path)
     entries(2) = text_entry('run_name', case%output%run_name)
-    entries(3) = text_entry('status', 'completed')
+    entries(3) = text_entry('status', merge('interrupted', 'completed  ', &
+                                            record%interrupted_by /= 0))
     entries(4) = integer_entry('oil_particles', record%oil_particles)
     entries(5) = integer_entry('water_particles', record%water_particles)
     entries(6) = integer_entry('steps', record%steps)
@@ -269,7 +345,8 @@ contains
     entries(18) = real_entry('wall_time_s', record%wall_time)
     entries(19) = real_entry('loop_time_s', record%loop_time)
     entries(20) = real_entry('particle_steps_per_second', &
-      real(record%oil_particles, dp) * record%steps / max(record%loop_time, 1.0e-9_dp))
+      real(record%oil_particles, dp) * (record%steps - record%resumed_from_step) &
+      / max(record%loop_time, 1.0e-9_dp))
     entries(21) = integer_entry('threads', threads)
     entries(22) = integer_entry('neighbour_builds', record%neighbour_builds)
     entries(23) = text_entry('warning', record%warning)
@@ -278,6 +355,7 @@ contains
     entries(26) = real_entry('min_pair_distance_m', record%health%min_pair_distance)
     entries(27) = real_entry('min_mean_neighbours', record%health%min_mean_neighbours)
     entries(28) = real_entry('max_mean_neighbours', record%health%max_mean_neighbours)
+    entries(29) = integer_entry('resumed_from_step', record%resumed_from_step)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

@@ -1,4 +1,5 @@
-!> slick_sph CASE.nml: run one case and write its run directory.
+!> slick_sph [--resume] CASE.nml: run one case and write its run directory; with
+!> --resume, go on from the checkpoint in the run directory.
 !> The exit status is one of those of slick_status (README.md lists them).
 program slick_sph
   use, intrinsic :: iso_fortran_env, only: output_unit, error_unit
@@ -12,15 +13,23 @@ program slick_sph
   character(len=path_length) :: path
   character(len=message_length) :: message
   integer :: status, last
+  logical :: resume
 
-  if (command_argument_count() /= 1) then
-    write (error_unit, '(a)') 'usage: slick_sph CASE.nml   (a namelist case file, see README.md)'
+  resume = .false.
+  if (command_argument_count() == 2) then
+    call get_command_argument(1, path)
+    resume = trim(path) == '--resume'
+    call get_command_argument(2, path)
+  end if
+  if (command_argument_count() /= 1 .and. .not. resume) then
+    write (error_unit, '(a)') 'usage: slick_sph [--resume] CASE.nml   (a namelist case '// &
+      'file, see README.md)'
     stop status_usage, quiet=.true.
   end if
-  call get_command_argument(1, path)
+  if (.not. resume) call get_command_argument(1, path)
 
   call read_case(path, path, case, status, message)
-  if (status == status_ok) call run_case(case, record, status, message)
+  if (status == status_ok) call run_case(case, resume, record, status, message)
   if (status /= status_ok) then
     write (error_unit, '(a)') 'slick_sph: error: '//trim(message)
     stop status, quiet=.true.
@@ -38,7 +47,8 @@ program slick_sph
   write (output_unit, '(a,f10.3,a)') '  wall time          ', record%wall_time, ' s'
   write (output_unit, '(a,f10.3,a)') '  time loop          ', record%loop_time, ' s'
   write (output_unit, '(a,es10.3)') '  particle-steps/s   ', &
-    record%oil_particles * real(record%steps, dp) / max(record%loop_time, 1.0e-9_dp)
+    record%oil_particles * real(record%steps - record%resumed_from_step, dp) &
+    / max(record%loop_time, 1.0e-9_dp)
   write (output_unit, '(a)') '  results in         '//trim(record%directory)
   if (len_trim(record%warning) > 0) write (output_unit, '(a)') '  warning            '// &
     trim(record%warning)

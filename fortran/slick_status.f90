@@ -4,7 +4,7 @@ module slick_status
   implicit none
   private
   public :: status_ok, status_usage, status_missing_file, status_bad_syntax
-  public :: status_bad_value, status_output_failed, status_unstable
+  public :: status_bad_value, status_output_failed, status_unstable, status_interrupted
 
   integer, parameter :: status_ok = 0
   !> The command line was wrong (no case file given).
@@ -17,6 +17,8 @@ module slick_status
   integer, parameter :: status_bad_value = 5
   !> An output directory or file could not be written.
   integer, parameter :: status_output_failed = 6
-  !> The state became non-finite: the run diverged.
+  !> A health check of the state failed (slick_health): the run went unstable.
   integer, parameter :: status_unstable = 7
+  !> Ctrl-C or SIGTERM stopped the run; what it had is written, marked as interrupted.
+  integer, parameter :: status_interrupted = 9
 end module slick_status

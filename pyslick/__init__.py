@@ -11,7 +11,7 @@ The public surface::
 
 from . import fay
 from .case import Case, case_variables
-from .errors import CaseError, OutputError, PyslickError, SimulationError
+from .errors import CaseError, OutputError, PyslickError, RunInterrupted, SimulationError
 from .result import Result, load_result
 from .runner import run
 
@@ -21,6 +21,7 @@ __all__ = [
     "OutputError",
     "PyslickError",
     "Result",
+    "RunInterrupted",
     "SimulationError",
     "case_variables",
     "fay",

@@ -51,7 +51,7 @@ def _print_summary(result) -> None:
 def command_run(args: argparse.Namespace) -> int:
     from .runner import run
 
-    result = run(args.case, quiet=args.quiet, **_overrides(args.set))
+    result = run(args.case, quiet=args.quiet, resume=args.resume, **_overrides(args.set))
     _print_summary(result)
     if args.plot:
         figure = result.directory / "diameter.png"
@@ -168,6 +168,8 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                      help="override a case variable (repeatable), e.g. --set cr=0.9")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument("--resume", action="store_true",
+                     help="go on from the checkpoint in the run directory")
     run.add_argument("--plot", action="store_true",
                      help="also draw D(t) against Fay into RUN_DIR/diameter.png")
     run.set_defaults(handler=command_run)
@@ -234,6 +236,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.handler(args)
     except PyslickError as error:
+        # RunInterrupted is a KeyboardInterrupt too: it must come first, with its status.
         print(f"pyslick: error: {error}", file=sys.stderr)
         return error.status
     except KeyboardInterrupt:

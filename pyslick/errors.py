@@ -10,6 +10,7 @@ STATUS_BAD_SYNTAX = 4
 STATUS_BAD_VALUE = 5
 STATUS_OUTPUT_FAILED = 6
 STATUS_UNSTABLE = 7
+STATUS_INTERRUPTED = 9
 
 
 class PyslickError(Exception):
@@ -36,9 +37,17 @@ class OutputError(PyslickError, OSError):
 
 
 class SimulationError(PyslickError, RuntimeError):
-    """The simulation diverged (its state became non-finite)."""
+    """A health check of the solver failed: the run went unstable. The message names the
+    step, the time, the particle, the check and a remedy."""
 
     status = STATUS_UNSTABLE
+
+
+class RunInterrupted(PyslickError, KeyboardInterrupt):
+    """Ctrl-C or SIGTERM stopped the run. Its results so far are in its run directory
+    (summary status "interrupted") with a checkpoint; ``run(..., resume=True)`` goes on."""
+
+    status = STATUS_INTERRUPTED
 
 
 def error_for_status(status: int, message: str) -> PyslickError:
@@ -49,4 +58,6 @@ def error_for_status(status: int, message: str) -> PyslickError:
         return OutputError(message, status)
     if status == STATUS_UNSTABLE:
         return SimulationError(message, status)
+    if status == STATUS_INTERRUPTED:
+        return RunInterrupted(message, status)
     return PyslickError(message, status)

@@ -13,15 +13,19 @@ from .result import PARTICLE_FIELDS, Result, load_result
 
 
 def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: int | None = None,
-        **overrides: Any) -> Result:
+        resume: bool = False, **overrides: Any) -> Result:
     """Run a case and return its Result.
 
     `case` is a namelist file or a Case; keyword overrides set case variables by name
     (``cr=0.9`` or ``restitution=0.9``, ``time_step=1e-4``, ``output_root="runs"``...),
     and give the run its own directory name. The solver writes the run directory exactly
     as ``slick_sph`` does; progress lines go to standard output unless `quiet`.
-    Raises CaseError for bad input, SimulationError when the run diverges, OutputError
-    when the run directory cannot be written. `threads` sets the OpenMP threads of this
+    With `resume`, the run goes on from the checkpoint in its run directory (written
+    every ``checkpoint_every`` steps, and when a run is interrupted) and gives the same
+    numbers as a run that never stopped; ``end_time`` may be raised to run longer.
+    Raises CaseError for bad input (or a checkpoint of another case), SimulationError
+    when a health check fails, RunInterrupted on Ctrl-C or SIGTERM (after writing the
+    results so far), OutputError when the run directory cannot be written. `threads` sets the OpenMP threads of this
     and later runs in the process (default: OMP_NUM_THREADS, else every core).
     """
     if not isinstance(case, Case):
@@ -33,7 +37,7 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
         api.set_threads(int(threads))
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         path = case.write(Path(scratch) / f"{case.name}.nml")
-        status, message = api.run(str(path), case.label, int(quiet))
+        status, message = api.run(str(path), case.label, int(quiet), int(resume))
     if status != 0:
         raise error_for_status(int(status), _text(message))
 

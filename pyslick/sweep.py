@@ -11,6 +11,7 @@ existing Dask distributed cluster given its scheduler address.
 from __future__ import annotations
 
 import csv
+import json
 import os
 import tempfile
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -51,6 +52,8 @@ def variant(case: Case, restitution: float, directory: Path) -> Case:
 def is_finished(case: Case, directory: Path) -> bool:
     """True when `directory` holds a finished run of exactly this case."""
     if not (directory / "summary.json").is_file() or not (directory / "case.nml").is_file():
+        return False
+    if json.loads((directory / "summary.json").read_text()).get("status") != "completed":
         return False
     import f90nml
 

@@ -79,10 +79,12 @@ def test_missing_file(executable, tmp_path):
         pyslick.run(missing)
 
 
-def test_usage_without_argument(executable):
-    completed = subprocess.run([str(executable)], capture_output=True, text=True)
+@pytest.mark.parametrize("arguments", [[], ["a.nml", "b.nml"], ["--resum", "a.nml"],
+                                       ["--resume", "a.nml", "b.nml"]])
+def test_usage_without_argument(executable, arguments):
+    completed = subprocess.run([str(executable), *arguments], capture_output=True, text=True)
     assert completed.returncode == 2
-    assert completed.stderr.startswith("usage: slick_sph CASE.nml")
+    assert completed.stderr.startswith("usage: slick_sph [--resume] CASE.nml")
 
 
 def test_unknown_override_names_the_variable(small_case):

@@ -1,0 +1,28 @@
+/* Ctrl-C and SIGTERM during a run: the handler only records the signal; the time loop
+ * polls it between steps, then writes what it has and stops (slick_signals.f90).
+ * The previous handlers (Python's, when the solver runs inside the extension) are
+ * restored when the run ends. */
+#include <signal.h>
+#include <string.h>
+
+static volatile sig_atomic_t requested = 0;
+static struct sigaction previous_int, previous_term;
+
+static void record_signal(int signal_number) { requested = signal_number; }
+
+void slick_catch_signals(void) {
+  struct sigaction action;
+  memset(&action, 0, sizeof action);
+  action.sa_handler = record_signal;
+  sigemptyset(&action.sa_mask);
+  requested = 0;
+  sigaction(SIGINT, &action, &previous_int);
+  sigaction(SIGTERM, &action, &previous_term);
+}
+
+void slick_release_signals(void) {
+  sigaction(SIGINT, &previous_int, NULL);
+  sigaction(SIGTERM, &previous_term, NULL);
+}
+
+int slick_signal_requested(void) { return (int)requested; }

@@ -1,0 +1,179 @@
+"""Nothing lost: checkpoints that restart bit-identically, runs interrupted by Ctrl-C or
+SIGTERM that keep their results, and health checks that stop a run with a diagnosis."""
+
+from __future__ import annotations
+
+import json
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import pyslick
+from conftest import run_executable, write_case
+
+#: Coarse paper scene, long enough (4,000 steps, a few seconds) to interrupt.
+LONG_CASE = """
+&scene particle_spacing = 0.05 /
+&sph renormalise_every = {renormalise} /
+&time time_step = 2.5e-4, end_time = {end_time}, integrator = '{integrator}' /
+&output run_name = '{name}', series_every = 7, checkpoint_every = {checkpoint},
+  progress = {progress} /
+"""
+
+
+def long_case(directory: Path, name: str, end_time: float = 1.0, integrator: str = "euler",
+              renormalise: int = 1, checkpoint: int = 0, progress: bool = False) -> Path:
+    text = LONG_CASE.format(name=name, end_time=end_time, integrator=integrator,
+                            renormalise=renormalise, checkpoint=checkpoint,
+                            progress=".true." if progress else ".false.")
+    return write_case(directory, text, f"{name}.nml")
+
+
+def outputs(directory: Path) -> tuple[bytes, bytes]:
+    return (directory / "series.csv").read_bytes(), (directory / "particles.csv").read_bytes()
+
+
+@pytest.mark.parametrize("integrator,renormalise", [("euler", 1), ("leapfrog", 3)])
+def test_restart_from_checkpoint_is_bit_identical(executable, tmp_path, integrator,
+                                                  renormalise):
+    whole = long_case(tmp_path, "whole", 0.3, integrator, renormalise)
+    assert run_executable(executable, whole, tmp_path).returncode == 0
+    # Stop at 0.2 s with checkpoints every 333 steps (the last at step 666), then go on
+    # to 0.3 s from there: 534 steps again, across neighbour-list rebuilds.
+    part = long_case(tmp_path, "part", 0.2, integrator, renormalise, checkpoint=333)
+    assert run_executable(executable, part, tmp_path).returncode == 0
+    long_case(tmp_path, "part", 0.3, integrator, renormalise, checkpoint=333)
+    resumed = subprocess.run([str(executable), "--resume", str(part)], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr
+    assert outputs(tmp_path / "runs" / "part") == outputs(tmp_path / "runs" / "whole")
+    summary = json.loads((tmp_path / "runs" / "part" / "summary.json").read_text())
+    assert summary["resumed_from_step"] == 666 and summary["status"] == "completed"
+
+
+def test_python_resume_matches_the_executable(executable, tmp_path):
+    whole = long_case(tmp_path, "whole", 0.15)
+    assert run_executable(executable, whole, tmp_path).returncode == 0
+    part = long_case(tmp_path, "part", 0.1, checkpoint=100)
+    pyslick.run(part, quiet=True)
+    long_case(tmp_path, "part", 0.15, checkpoint=100)
+    result = pyslick.run(part, quiet=True, resume=True)
+    assert outputs(result.directory) == outputs(tmp_path / "runs" / "whole")
+
+
+@pytest.mark.parametrize("signal_number", [signal.SIGINT, signal.SIGTERM])
+def test_interrupted_run_keeps_its_results_and_resumes(executable, tmp_path, signal_number):
+    case = long_case(tmp_path, "stopped", progress=True)
+    process = subprocess.Popen([str(executable), str(case)], cwd=tmp_path,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # The first progress line comes at 10 % of the steps: the loop is running.
+    assert "%" in process.stdout.readline() + process.stdout.readline() \
+        + process.stdout.readline()
+    process.send_signal(signal_number)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 9, stdout + stderr
+    assert re.search(r"interrupted by SIG(INT|TERM).* at step \d+", stderr), stderr
+    assert "Backtrace" not in stderr
+    run_directory = tmp_path / "runs" / "stopped"
+    summary = json.loads((run_directory / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    stopped_at = summary["end_time_s"]
+    assert 0.0 < stopped_at < 1.0
+    series = (run_directory / "series.csv").read_text().splitlines()
+    assert float(series[-1].split(",")[0]) == pytest.approx(stopped_at)
+    assert not list(run_directory.glob("*.part"))
+    # An interrupted run is not a finished one: sweeps run it again.
+    from pyslick.sweep import is_finished
+    assert not is_finished(pyslick.Case.load(case), run_directory)
+
+    resumed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr
+    whole = long_case(tmp_path, "whole")
+    assert run_executable(executable, whole, tmp_path).returncode == 0
+    assert outputs(run_directory) == outputs(tmp_path / "runs" / "whole")
+
+
+def test_python_command_reports_an_interruption(tmp_path):
+    case = long_case(tmp_path, "stopped", progress=True)
+    process = subprocess.Popen([sys.executable, "-m", "pyslick", "run", str(case)],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    while "%" not in process.stdout.readline():
+        pass
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 9, stderr
+    assert "Traceback" not in stderr
+    assert stderr.strip().splitlines()[-1].startswith("pyslick: error: ")
+    assert "--resume" in stderr
+
+
+@pytest.mark.parametrize("change,words", [
+    ("", "no checkpoint to resume from"),
+    ("av_alpha", "belongs to another case"),
+    ("damage", "damaged"),
+    ("shorter", "after end_time"),
+])
+def test_resume_refuses_what_it_cannot_continue(executable, tmp_path, change, words):
+    case = long_case(tmp_path, "c", 0.05, checkpoint=100 if change else 0)
+    assert run_executable(executable, case, tmp_path).returncode == 0
+    checkpoint = tmp_path / "runs" / "c" / "checkpoint.bin"
+    if change == "av_alpha":
+        case.write_text(case.read_text() + "&sph av_alpha = 0.5 /\n")
+    elif change == "damage":
+        checkpoint.write_bytes(checkpoint.read_bytes()[:5000])
+    elif change == "shorter":
+        case.write_text(case.read_text().replace("end_time = 0.05", "end_time = 0.01"))
+    completed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
+                               capture_output=True, text=True, timeout=120)
+    assert completed.returncode in (3, 5), completed.stderr
+    assert words in completed.stderr and "Backtrace" not in completed.stderr
+    # The finished run's results are still there.
+    assert (tmp_path / "runs" / "c" / "summary.json").is_file()
+
+
+HEALTH_FAILURES = [
+    # (case additions, words of the diagnosis)
+    ("&time time_step = 0.02 /", ["courant_limit", "reduce time_step", "time_step = 0"]),
+    ("&checks density_tolerance = 1e-4 /", ["density_tolerance", "eos_b"]),
+    ("&checks min_spacing_ratio = 0.99 /", ["clumping", "tensile instability", "particle "]),
+    ("&checks min_neighbours = 60, max_neighbours = 100 /", ["min_neighbours", "flew apart"]),
+    ("&checks max_neighbours = 5 /", ["max_neighbours", "variable_smoothing"]),
+    ("&sph av_alpha = 0.0, renormalise_every = 0 /\n&time time_step = 0.01, end_time = 2.0 /\n"
+     "&checks courant_limit = 1e6, density_tolerance = 1e6 /",
+     ["reduce time_step"]),
+]
+
+
+@pytest.mark.parametrize("extra,words", HEALTH_FAILURES, ids=[f"check{k}" for k in
+                                                             range(len(HEALTH_FAILURES))])
+def test_health_checks_stop_with_a_diagnosis(executable, small_case, tmp_path, extra, words):
+    case = write_case(tmp_path, small_case.read_text() + extra + "\n", "sick.nml")
+    completed = run_executable(executable, case, tmp_path)
+    assert completed.returncode == 7, completed.stdout + completed.stderr
+    message = completed.stderr.strip()
+    assert re.match(r"slick_sph: error: .*sick\.nml: unstable at step \d+ \(t = .* s\)", message)
+    for word in words:
+        assert word in message, message
+    assert not (tmp_path / "runs" / "sick" / "summary.json").exists()
+    assert not list((tmp_path / "runs" / "sick").glob("*.part"))
+
+
+def test_time_step_zero_chooses_the_cfl_limit(small_case):
+    result = pyslick.run(small_case, quiet=True, time_step=0.0)
+    summary = result.summary
+    assert summary["time_step_s"] == summary["stable_time_step_s"] > 0
+    # cfl_number h0 / (c + sqrt(2 g H)) with h0 = 1.3 dx and c the sound speed of the
+    # deepest particle, at 0.95 m under the top in hydrostatic Tait equilibrium:
+    # c = c0 (rho / rho0)^3 and (rho / rho0)^7 = 1 + rho0 g d / B.
+    h0, c0 = 1.3 * 0.1, (7 * 0.85e5 / 850.0) ** 0.5
+    c = c0 * (1 + 850.0 * 9.81 * 0.95 / 0.85e5) ** (3 / 7)
+    assert summary["time_step_s"] == pytest.approx(0.25 * h0 / (c + (2 * 9.81) ** 0.5),
+                                                   rel=1e-3)
+    assert summary["max_courant"] < 0.3
