@@ -8,7 +8,7 @@ module slick_case
   use slick_kinds, only: dp, pi, message_length, path_length
   use slick_status, only: status_ok, status_bad_syntax, status_bad_value, status_output_failed
   use slick_namelist, only: namelist_group, read_text_file, parse_groups, names_in_listing, &
-                            lower
+                            lower, snippet
   use slick_kernels, only: kernel_id
   use slick_oils, only: find_oil, oil_name, oil_density_of, oil_viscosity_of
   implicit none
@@ -17,8 +17,9 @@ module slick_case
   public :: reduced_gravity_fraction, effective_gravity, fay_diameter, collapse_time
 
   integer, parameter :: max_planes = 16
-  !> Sentinel of variables whose default depends on others (end_time, particle_radius, ...).
-  real(dp), parameter :: unset = -1.0_dp
+  !> Sentinel of variables whose default depends on others (end_time, particle_radius, ...):
+  !> a value no case means, so that end_time = -1 is refused rather than taken as unset.
+  real(dp), parameter :: unset = -huge(1.0_dp)
   integer, parameter :: name_length = 32
 
   type, public :: scene_config
@@ -233,6 +234,7 @@ contains
     character(len=64), allocatable :: known(:)
     integer :: ios, k, eq, listing_status
     character(len=:), allocatable :: kind_hint, value
+    character(len=16) :: index_text
 
     status = status_ok
     message = ''
@@ -273,7 +275,7 @@ contains
       if (trim(known(k)) == name) exit
     end do
     if (k > size(known)) then
-      message = trim(label)//': &'//group//': unknown variable "'//name// &
+      message = trim(label)//': &'//group//': unknown variable "'//snippet(name, 1)// &
                 '" (known: '//joined(known)//')'
       return
     end if
@@ -296,8 +298,13 @@ contains
       exit
     end do
     eq = index(text, '=')
+    ! Only the planes' variables are arrays; a subscript outside them fails the same way.
+    if (index(text(1:eq), '(') > 0) then
+      write (index_text, '(i0)') max_planes
+      kind_hint = kind_hint//' at an index 1 to '//trim(index_text)
+    end if
     message = trim(label)//': &'//group//': bad value for "'//name//'": '// &
-              trim(adjustl(text(eq + 1:)))//' (expected '//kind_hint//')'
+              snippet(adjustl(text(eq + 1:)), 1)//' (expected '//kind_hint//')'
   end subroutine read_item
 
   !> Fill the variables whose defaults follow from others.
@@ -499,7 +506,7 @@ contains
         listed = listed//merge(', ', '  ', c > 1)//"'"//trim(choices(c))//"'"
       end do
       status = status_bad_value
-      message = trim(case%path)//': &'//group//': '//name//" = '"//trim(value)// &
+      message = trim(case%path)//': &'//group//': '//name//" = '"//snippet(trim(value), 1)// &
                 "' is not allowed; choose one of "//listed(3:)
     end subroutine one_of
 

@@ -10,7 +10,10 @@ module slick_namelist
   implicit none
   private
   public :: namelist_item, namelist_group, read_text_file, parse_groups, names_in_listing
-  public :: lower
+  public :: lower, snippet, max_case_bytes
+
+  !> Largest case file read: a case is a few kB, so anything past this is no case file.
+  integer, parameter :: max_case_bytes = 1048576
 
   !> One `name = value` assignment, as written in the file.
   type :: namelist_item
@@ -50,6 +53,14 @@ contains
     open (newunit=unit, file=path, access='stream', form='unformatted', action='read', &
           status='old', iostat=ios, iomsg=io_message)
     if (ios == 0) inquire (unit=unit, size=file_size, iostat=ios, iomsg=io_message)
+    if (ios == 0 .and. file_size > max_case_bytes) then
+      close (unit)
+      status = status_bad_syntax
+      write (message, '(a,i0,a,i0,a)') trim(path)//': the file has ', file_size, &
+        ' bytes; a case file has at most ', max_case_bytes, ' (is it a case file?)'
+      text = ''
+      return
+    end if
     if (ios == 0) then
       allocate (character(len=max(file_size, 0)) :: text)
       if (file_size > 0) read (unit, iostat=ios, iomsg=io_message) text
@@ -288,8 +299,11 @@ contains
     s = text(pos:min(len(text), pos + 29))
     do k = 1, len(s)
       if (is_blank(s(k:k))) s(k:k) = ' '
+      ! Binary junk would garble the terminal the message is printed on.
+      if (iachar(s(k:k)) < 32 .or. iachar(s(k:k)) > 126) s(k:k) = '?'
     end do
     s = trim(s)
+    if (pos + 29 < len(text)) s = s//'...'
   end function snippet
 
   !> The text with ASCII capitals made small.

@@ -9,6 +9,7 @@ from __future__ import annotations
 import copy
 import functools
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any, Mapping
@@ -31,11 +32,17 @@ def _text(raw: bytes | str) -> str:
     return raw.decode(errors="replace").strip() if isinstance(raw, bytes) else raw.strip()
 
 
+def _c_text(text: str | os.PathLike[str]) -> bytes:
+    """A path or label as the solver's character arguments take it: f2py refuses a str
+    with characters outside ASCII (a folder named "données"), bytes pass as they are."""
+    return os.fsencode(text)
+
+
 def check_file(path: str | os.PathLike[str], label: str | None = None) -> None:
     """Let the solver read and check a case file; raise CaseError with its message."""
     from .errors import error_for_status
 
-    status, message = _api().check(str(path), label or str(path))
+    status, message = _api().check(_c_text(path), _c_text(label or str(path)))
     if status != 0:
         raise error_for_status(int(status), _text(message))
 
@@ -46,7 +53,8 @@ def effective_case(path: str | os.PathLike[str], label: str | None = None) -> f9
 
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         destination = Path(scratch) / "effective.nml"
-        status, message = _api().write_effective(str(path), label or str(path), str(destination))
+        status, message = _api().write_effective(_c_text(path), _c_text(label or str(path)),
+                                                 _c_text(destination))
         if status != 0:
             raise error_for_status(int(status), _text(message))
         return f90nml.read(destination)
@@ -60,6 +68,13 @@ def case_variables() -> dict[str, str]:
         empty.write_text("")
         defaults = effective_case(empty, "defaults")
     return {name: group for group, values in defaults.items() for name in values}
+
+
+def _plain_value(value: Any) -> bool:
+    """True for what a namelist variable can hold: a scalar, or a list of numbers."""
+    if isinstance(value, (list, tuple)):
+        return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    return isinstance(value, (int, float, str, bool))
 
 
 class Case:
@@ -100,12 +115,17 @@ class Case:
                 raise CaseError(
                     f"{self.label}: unknown case variable {key!r} in the overrides "
                     f"(known: {', '.join(sorted(known))}, and the alias 'cr')")
+            if not _plain_value(value):
+                # f90nml would drop None silently and write the others as something else.
+                raise CaseError(f"{self.label}: override {key}={value!r}: give a number, "
+                                "a string, a bool, or a list of numbers (plane_x, ...)")
             # f90nml's Namelist copies a dict given to setdefault: assign, then look up.
             if known[name] not in groups:
                 groups[known[name]] = {}
             groups[known[name]][name] = value
             if name != "run_name":
-                suffix.append(f"{key}{value}".replace("/", "_").replace(" ", ""))
+                # A directory name from any value: no separators, blanks or control bytes.
+                suffix.append(re.sub(r"[^A-Za-z0-9._+-]", "_", f"{key}{value}"))
         base = str(self.groups.get("output", {}).get("run_name", "") or self.name)
         name = str(overrides.get("run_name") or "-".join([base, *suffix]))
         if "output" not in groups:

@@ -7,8 +7,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from .case import Case, _api, _text
-from .errors import error_for_status
+from .case import Case, _api, _c_text, _text
+from .errors import CaseError, error_for_status
 from .result import PARTICLE_FIELDS, Result, load_result
 
 
@@ -34,10 +34,13 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
         case = case.replace(**overrides)
     api = _api()
     if threads is not None:
-        api.set_threads(int(threads))
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise CaseError(f"{case.label}: threads={threads!r}: give a whole number >= 1")
+        api.set_threads(threads)
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
-        path = case.write(Path(scratch) / f"{case.name}.nml")
-        status, message = api.run(str(path), case.label, int(quiet), int(resume))
+        # The solver checks the run name; the scratch file only needs a name of its own.
+        path = case.write(Path(scratch) / f"{case.name.replace('/', '_')}.nml")
+        status, message = api.run(_c_text(path), _c_text(case.label), int(quiet), int(resume))
     if status != 0:
         raise error_for_status(int(status), _text(message))
 
