@@ -120,5 +120,5 @@ def test_unwritable_output_directory(executable, tmp_path):
 
 def test_readme_documents_every_status():
     readme = (ROOT / "README.md").read_text()
-    for status in (2, 3, 4, 5, 6, 7, 8):
+    for status in (2, 3, 4, 5, 6, 7, 8, 9):
         assert f"| {status} |" in readme
