@@ -70,6 +70,12 @@ def points() -> list[tuple[str, dict]]:
             out.append((f"dx{dx}-{gravity}", {**g, "particle_spacing": dx,
                                               "time_step": PAPER["time_step"] * dx / 0.02}))
         out.append((f"long-{gravity}", {**g, "end_time": 10 * T_F, "series_every": 10}))
+    # The long runs again without the check that stopped them: what it saved them from.
+    out.append(("long-full-no-density-check", {"gravity_model": "full", "end_time": 10 * T_F,
+                                               "series_every": 10, "density_tolerance": 100.0}))
+    out.append(("long-reduced-no-clumping-check", {"gravity_model": "reduced",
+                                                   "end_time": 10 * T_F, "series_every": 10,
+                                                   "min_spacing_ratio": 0.0}))
     for factor in (0.5, 1.0, 2.0, 3.0, 4.0):
         for alpha in (0.0, 0.1, 0.3, 0.6, 1.0):
             out.append((f"grid-dt{factor}-alpha{alpha}",
@@ -230,15 +236,22 @@ def report(results: dict) -> None:
         "",
         "## Long runs: to 10 t_f = 8.244 s",
         "",
-        "| gravity | outcome | largest density deviation, Courant number seen |",
+        "| run | outcome | what the check saw, or the extremes of a finished run |",
         "| --- | --- | --- |",
     ]
-    for gravity in GRAVITIES:
-        record = results.get(f"long-{gravity}")
-        if record:
-            extremes = (f"{record['max_density_deviation']:.3f}, {record['max_courant']:.3f}"
-                        if record["outcome"] == "finished" else record["message"])
-            lines.append(f"| {gravity} | {cell(record)} | {extremes} |")
+    for name in ("long-full", "long-full-no-density-check", "long-reduced",
+                 "long-reduced-no-clumping-check"):
+        record = results.get(name)
+        if record is None:
+            continue
+        if record["outcome"] == "finished":
+            seen = (f"density within {100 * record['max_density_deviation']:.1f} %, Courant "
+                    f"<= {record['max_courant']:.3f}, {record['particles']} particles of "
+                    f"total mass {record['mass']:.6f} kg/m, mean neighbours >= "
+                    f"{record['min_mean_neighbours']:.1f}")
+        else:
+            seen = re.search(r"\), (particle \d+: [^;]*)", record["message"])[1]
+        lines.append(f"| {name} | {cell(record)} | {seen.replace('|', chr(92) + '|')} |")
     lines += ["", "## Every point", "",
               "| run | changed | outcome | D(t_f) (m) | max density dev. | max Courant | "
               "closest pair / dx | particles, total mass (kg/m) |",
