@@ -17,7 +17,7 @@ module slick_health
   use slick_boundary, only: plane_set, distance_to_plane
   implicit none
   private
-  public :: health_limits, health_record, check_health, courant_number
+  public :: health_limits, health_record, check_health
 
   !> What a healthy state stays within; set from the case's &checks group.
   type :: health_limits
@@ -56,20 +56,45 @@ contains
     type(health_record), intent(inout) :: record
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
-    integer :: n, a, b, k, pair, plane
-    real(dp) :: deviation, courant, mean, distance, deepest
-    character(len=message_length) :: where, detail
+    integer :: n, a, b, k, pair, plane, worst_density, worst_courant, smallest_h
+    real(dp) :: deviation, courant, mean, distance, deepest, finite_sum, local, h_min
+    character(len=message_length) :: detail
 
     status = status_ok
     message = ''
     n = particles%mobile
-    write (where, '(a,i0,a,es10.3,a)') 'unstable at step ', step, ' (t = ', time, ' s)'
 
+    ! One pass over the particles for every per-step check: this runs after each step.
+    finite_sum = 0.0_dp
+    deviation = 0.0_dp
+    courant = 0.0_dp
+    h_min = huge(1.0_dp)
+    worst_density = 1
+    worst_courant = 1
+    smallest_h = 1
     associate (p => particles)
-      ! A NaN anywhere must stop the run; the sums find one without a pass per array.
-      if (.not. ieee_is_finite(sum(p%x(1:n)) + sum(p%y(1:n)) + sum(p%vx(1:n)) &
-                               + sum(p%vy(1:n)) + sum(p%density(1:n)) &
-                               + sum(p%smoothing_length(1:n)))) then
+      do a = 1, n
+        ! A NaN or Inf anywhere makes the sum non-finite.
+        finite_sum = finite_sum + (p%x(a) + p%y(a) + p%vx(a) + p%vy(a) + p%density(a) &
+                                   + p%smoothing_length(a))
+        if (abs(p%density(a) - limits%rest_density) > deviation) then
+          deviation = abs(p%density(a) - limits%rest_density)
+          worst_density = a
+        end if
+        local = (p%sound_speed(a) + sqrt(p%vx(a)**2 + p%vy(a)**2)) / p%smoothing_length(a)
+        if (local > courant) then
+          courant = local
+          worst_courant = a
+        end if
+        if (p%smoothing_length(a) < h_min) then
+          h_min = p%smoothing_length(a)
+          smallest_h = a
+        end if
+      end do
+      deviation = deviation / limits%rest_density
+      courant = courant * time_step
+
+      if (.not. ieee_is_finite(finite_sum)) then
         do a = 1, n
           if (.not. all(ieee_is_finite([p%x(a), p%y(a), p%vx(a), p%vy(a), p%density(a), &
                                         p%smoothing_length(a)]))) exit
@@ -78,40 +103,35 @@ contains
                   '(the run diverged)', 'reduce time_step or raise av_alpha')
         return
       end if
-      if (any(p%smoothing_length(1:n) <= 0.0_dp)) then
-        a = minloc(p%smoothing_length(1:n), dim=1)
-        write (detail, '(a,es10.3,a)') 'its smoothing length fell to ', &
-          p%smoothing_length(a), ' m'
-        call fail(a, detail, 'reduce time_step or set variable_smoothing = .false.')
+      if (h_min <= 0.0_dp) then
+        write (detail, '(a,es10.3,a)') 'its smoothing length fell to ', h_min, ' m'
+        call fail(smallest_h, detail, 'reduce time_step or set variable_smoothing = .false.')
         return
       end if
 
-      a = maxloc(abs(p%density(1:n) - limits%rest_density), dim=1)
-      deviation = abs(p%density(a) / limits%rest_density - 1.0_dp)
       record%max_density_deviation = max(record%max_density_deviation, deviation)
       if (deviation > limits%density_tolerance) then
-        write (detail, '(a,es10.3,a,f0.1,a,f0.3,a)') 'density ', p%density(a), &
+        write (detail, '(a,es10.3,a,f0.1,a,f0.3,a)') 'density ', p%density(worst_density), &
           ' kg/m3 is ', 100.0_dp * deviation, ' % off the rest density (&checks '// &
           'density_tolerance = ', limits%density_tolerance, ')'
-        call fail(a, detail, 'reduce time_step, or raise eos_b (a stiffer fluid) or av_alpha')
+        call fail(worst_density, detail, 'reduce time_step, or raise eos_b (a stiffer '// &
+                  'fluid) or av_alpha')
         return
       end if
 
-      courant = courant_number(p, time_step, a)
       record%max_courant = max(record%max_courant, courant)
       if (courant > limits%courant_limit) then
         write (detail, '(a,f0.3,a,f0.3,a)') 'dt (c + |v|) / h = ', courant, &
           ' exceeds &checks courant_limit = ', limits%courant_limit, ' (the CFL limit)'
-        call fail(a, detail, 'reduce time_step, or set time_step = 0 to choose it from the '// &
-                  'CFL limit')
+        call fail(worst_courant, detail, 'reduce time_step, or set time_step = 0 to choose '// &
+                  'it from the CFL limit')
         return
       end if
       if (limits%kinematic_viscosity > 0.0_dp) then
-        a = minloc(p%smoothing_length(1:n), dim=1)
-        if (time_step > 0.125_dp * p%smoothing_length(a)**2 / limits%kinematic_viscosity) then
+        if (time_step > 0.125_dp * h_min**2 / limits%kinematic_viscosity) then
           write (detail, '(a,es10.3,a)') 'time_step exceeds the viscous limit 0.125 h^2 / nu = ', &
-            0.125_dp * p%smoothing_length(a)**2 / limits%kinematic_viscosity, ' s'
-          call fail(a, detail, 'reduce time_step or set laminar_viscosity = .false.')
+            0.125_dp * h_min**2 / limits%kinematic_viscosity, ' s'
+          call fail(smallest_h, detail, 'reduce time_step or set laminar_viscosity = .false.')
           return
         end if
       end if
@@ -175,7 +195,9 @@ contains
       integer, intent(in) :: culprit
       character(len=*), intent(in) :: what, remedy
       character(len=32) :: who
+      character(len=64) :: where
       status = status_unstable
+      write (where, '(a,i0,a,es10.3,a)') 'unstable at step ', step, ' (t = ', time, ' s)'
       if (culprit > 0) then
         write (who, '(a,i0)') ', particle ', culprit
       else
@@ -185,26 +207,5 @@ contains
     end subroutine fail
 
   end subroutine check_health
-
-  !> max over the moving particles of dt (c + |v|) / h, and the particle where it is.
-  real(dp) function courant_number(particles, time_step, where) result(courant)
-    type(particle_set), intent(in) :: particles
-    real(dp), intent(in) :: time_step
-    integer, intent(out) :: where
-    integer :: a
-    real(dp) :: local
-    courant = 0.0_dp
-    where = 1
-    associate (p => particles)
-      do a = 1, p%mobile
-        local = (p%sound_speed(a) + hypot(p%vx(a), p%vy(a))) / p%smoothing_length(a)
-        if (local > courant) then
-          courant = local
-          where = a
-        end if
-      end do
-    end associate
-    courant = courant * time_step
-  end function courant_number
 
 end module slick_health
