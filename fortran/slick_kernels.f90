@@ -98,31 +98,37 @@ contains
     integer, intent(in) :: kind, dim
     real(dp), intent(in) :: r(:), h(:)
     real(dp), intent(out) :: w(:), gradient(:)
-    real(dp) :: sigma, q, inv_h, scale, far, near
+    real(dp) :: sigma, q, inv_h, scale, far, near, inside, cube
     integer :: k
 
     sigma = kernel_normalisation(kind, dim)
+    ! One more 1/h in 3D, as a factor: an `if` on dim inside the loops stops gfortran
+    ! from vectorising them.
+    cube = merge(1.0_dp, 0.0_dp, dim == 3)
     select case (kind)
     case (kernel_cubic_spline)
       do k = 1, size(r)
         inv_h = 1.0_dp / h(k)
         q = r(k) * inv_h
         scale = sigma * inv_h * inv_h
-        if (dim == 3) scale = scale * inv_h
+        scale = scale * (1.0_dp + cube * (inv_h - 1.0_dp))
         far = max(2.0_dp - q, 0.0_dp)
         near = max(1.0_dp - q, 0.0_dp)
         ! 1 - 1.5 q^2 + 0.75 q^3 = (2 - q)^3 / 4 - (1 - q)^3 on q < 1.
         w(k) = scale * (0.25_dp * far**3 - near**3)
-        ! dW/dq / q: -3 + 2.25 q inside q < 1, -0.75 (2 - q)^2 / q outside.
-        gradient(k) = scale * inv_h**2 * merge(-3.0_dp + 2.25_dp * q, &
-                                               -0.75_dp * far**2 / max(q, 1.0_dp), q < 1.0_dp)
+        ! dW/dq / q: -3 + 2.25 q inside q < 1, -0.75 (2 - q)^2 / q outside (the two
+        ! agree at q = 1). Both are computed and weighted by inside = 1 or 0: gfortran
+        ! turns a merge here into a branch and would not vectorise the loop.
+        inside = 0.5_dp + sign(0.5_dp, 1.0_dp - q)
+        gradient(k) = scale * inv_h**2 * (inside * (-3.0_dp + 2.25_dp * q) &
+                                          - (1.0_dp - inside) * 0.75_dp * far**2 / max(q, 1.0_dp))
       end do
     case (kernel_wendland_c2)
       do k = 1, size(r)
         inv_h = 1.0_dp / h(k)
         q = r(k) * inv_h
         scale = sigma * inv_h * inv_h
-        if (dim == 3) scale = scale * inv_h
+        scale = scale * (1.0_dp + cube * (inv_h - 1.0_dp))
         far = max(1.0_dp - 0.5_dp * q, 0.0_dp)
         w(k) = scale * far**4 * (2.0_dp * q + 1.0_dp)
         gradient(k) = -5.0_dp * scale * inv_h**2 * far**3
