@@ -213,7 +213,7 @@ def report(results, finest):
         if r is None:
             continue
         if "diverged" in r:
-            lines.append(f"| {label} | - | - | diverged {r['diverged']} | - | - |")
+            lines.append(f"| {label} | - | - | stopped {r['diverged']} | - | - |")
             continue
         lines.append(f"| {label} | {r['loop_time']:.2f} | {r['loop_time'] / base['loop_time']:.2f} | "
                      f"{r['diameter']:.4f} | {r['diameter'] - base['diameter']:+.4f} | "
@@ -230,11 +230,15 @@ def report(results, finest):
            for d in (1, 2, 4)]
     dt_ref = results["dt8-leapfrog@1"]
     dts.append(dt_ref)
-    dxs = [results[k] for k in sorted(results) if k.startswith("dx")]
+    dxs = [results[k] for k in sorted(results) if k.startswith("dx") and "diverged" not in results[k]]
     dxs.sort(key=lambda r: -r["overrides"]["particle_spacing"])
     dx_ref = dxs[-1]
     for study, rows, ref in (("time step", dts, dt_ref), ("resolution", dxs, dx_ref)):
         for r in rows:
+            if "diverged" in r:
+                # A health check stopped it (fortran/slick_health.f90): no error to show.
+                lines.append(f"| {study} | {r['name']} | - | - | - | - | stopped {r['diverged']} |")
+                continue
             error, curve = abs(r["diameter"] - ref["diameter"]), curve_error(r, ref)
             lines.append(f"| {study} | {r['name']} | {r['loop_time']:.2f} | {r['diameter']:.4f} | "
                          f"{error:.4f} | {curve:.4f} | {r['diameter'] - r['fay']:+.4f} |")
@@ -242,6 +246,9 @@ def report(results, finest):
                 points.append({"name": r["name"], "cost": r["loop_time"], "error": curve})
     order_lines = []
     for integrator in ("euler", "symplectic_euler", "leapfrog"):
+        if any("diverged" in results[f"dt{d}-{integrator}@1"] for d in (1, 2, 4)):
+            order_lines.append(f"{integrator}: - (a run was stopped)")
+            continue
         e = [abs(results[f"dt{d}-{integrator}@1"]["diameter"] - dt_ref["diameter"])
              for d in (1, 2, 4)]
         order_lines.append(f"{integrator}: " + ", ".join(
@@ -264,8 +271,11 @@ def report(results, finest):
               "monotonically; the curve errors are of the same size as the D(t_f) errors "
               "because the fronts separate late in the run.",
               "- CSPM density renormalisation is what keeps the paper's explicit Euler stable "
-              "here: without it, or applied only every 30 steps, the run diverges (the step "
-              f"is in the table); every 10 steps runs and saves {saving('CSPM density every 10 steps')}.",
+              "here: without it, or applied only every 30 steps, a particle's density falls "
+              "to half the rest density and the density health check stops the run (the "
+              "step is in the table; before the check existed, the runs became non-finite "
+              "at steps 728 and 1744); every 10 steps runs and saves "
+              f"{saving('CSPM density every 10 steps')}.",
               "- The laminar viscosity term (Reynolds number of order 1e5) changes D(t_f) by "
               "millimetres and costs little; still water particles cost half as much again and "
               "change D(t_f) by decimetres, so they are no detail.",
@@ -281,7 +291,7 @@ def report(results, finest):
               "quote it with the spread of this table, not to four decimals.",
               "- Keep CSPM density renormalisation every step (the default): every 10 steps "
               f"saves {saving('CSPM density every 10 steps')} but shifts D(t_f) by centimetres, "
-              "every 30 steps diverges.",
+              "every 30 steps does not run to t_f.",
               "- `laminar_viscosity = .false.` is safe for this scene (millimetres) but saves "
               "nothing measurable; `water = 'static'` changes the answer and costs 50 %: "
               "choose it for the physics, not for speed.", ""]

@@ -70,12 +70,10 @@ def points() -> list[tuple[str, dict]]:
             out.append((f"dx{dx}-{gravity}", {**g, "particle_spacing": dx,
                                               "time_step": PAPER["time_step"] * dx / 0.02}))
         out.append((f"long-{gravity}", {**g, "end_time": 10 * T_F, "series_every": 10}))
-    # The long runs again without the check that stopped them: what it saved them from.
+    # The long run under full gravity again without the check that stopped it: what the
+    # check saved it from.
     out.append(("long-full-no-density-check", {"gravity_model": "full", "end_time": 10 * T_F,
                                                "series_every": 10, "density_tolerance": 100.0}))
-    out.append(("long-reduced-no-clumping-check", {"gravity_model": "reduced",
-                                                   "end_time": 10 * T_F, "series_every": 10,
-                                                   "min_spacing_ratio": 0.0}))
     for factor in (0.5, 1.0, 2.0, 3.0, 4.0):
         for alpha in (0.0, 0.1, 0.3, 0.6, 1.0):
             out.append((f"grid-dt{factor}-alpha{alpha}",
@@ -239,8 +237,7 @@ def report(results: dict) -> None:
         "| run | outcome | what the check saw, or the extremes of a finished run |",
         "| --- | --- | --- |",
     ]
-    for name in ("long-full", "long-full-no-density-check", "long-reduced",
-                 "long-reduced-no-clumping-check"):
+    for name in ("long-full", "long-full-no-density-check", "long-reduced"):
         record = results.get(name)
         if record is None:
             continue

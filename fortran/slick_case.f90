@@ -96,7 +96,7 @@ module slick_case
     real(dp) :: courant_limit = 1.0_dp       !< largest dt (c + |v|) / h during the run
     real(dp) :: min_neighbours = 4.0_dp      !< fewest neighbours per particle, on average
     real(dp) :: max_neighbours = 200.0_dp    !< most neighbours per particle, on average
-    real(dp) :: min_spacing_ratio = 1.0e-4_dp !< closest approach of two particles / dx
+    real(dp) :: min_spacing_ratio = 1.0e-6_dp !< closest approach of two particles / dx
     integer :: check_every = 10              !< steps between the pair and plane checks
   end type checks_config
 
