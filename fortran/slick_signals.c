@@ -10,14 +10,22 @@ static struct sigaction previous_int, previous_term;
 
 static void record_signal(int signal_number) { requested = signal_number; }
 
-void slick_catch_signals(void) {
+/* A signal the process was started ignoring stays ignored: a shell script's background
+ * job ignores Ctrl-C, which is meant for the foreground. */
+static void catch_one(int signal_number, struct sigaction *previous) {
   struct sigaction action;
+  sigaction(signal_number, NULL, previous);
+  if (previous->sa_handler == SIG_IGN) return;
   memset(&action, 0, sizeof action);
   action.sa_handler = record_signal;
   sigemptyset(&action.sa_mask);
+  sigaction(signal_number, &action, NULL);
+}
+
+void slick_catch_signals(void) {
   requested = 0;
-  sigaction(SIGINT, &action, &previous_int);
-  sigaction(SIGTERM, &action, &previous_term);
+  catch_one(SIGINT, &previous_int);
+  catch_one(SIGTERM, &previous_term);
 }
 
 void slick_release_signals(void) {

@@ -240,7 +240,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"pyslick: error: {error}", file=sys.stderr)
         return error.status
     except KeyboardInterrupt:
-        print("pyslick: interrupted", file=sys.stderr)
+        print("pyslick: interrupted; finished runs and the checkpoints of interrupted ones "
+              "are kept: the same command goes on from them", file=sys.stderr)
         return 130
 
 

@@ -71,12 +71,19 @@ def _plain(namelist) -> dict:
 
 
 def _run_one(groups: dict, name: str, source: str | None, threads: int) -> str:
-    """Worker: run one case in this process on `threads` threads; its run directory."""
+    """Worker: run one case in this process on `threads` threads; its run directory.
+    A run that left a checkpoint (an interrupted sweep) goes on from it."""
+    from .errors import CaseError
     from .runner import run
 
-    result = run(Case(groups, name=name, source=Path(source) if source else None), quiet=True,
-                 threads=threads)
-    return str(result.directory)
+    case = Case(groups, name=name, source=Path(source) if source else None)
+    directory = Path(groups["output"]["output_root"]) / groups["output"]["run_name"]
+    if (directory / "checkpoint.bin").is_file():
+        try:
+            return str(run(case, quiet=True, threads=threads, resume=True).directory)
+        except CaseError:
+            pass  # the checkpoint of another case: start afresh
+    return str(run(case, quiet=True, threads=threads).directory)
 
 
 def sweep(case: Case | str | os.PathLike[str],

@@ -177,3 +177,35 @@ def test_time_step_zero_chooses_the_cfl_limit(small_case):
     assert summary["time_step_s"] == pytest.approx(0.25 * h0 / (c + (2 * 9.81) ** 0.5),
                                                    rel=1e-3)
     assert summary["max_courant"] < 0.3
+
+
+def test_interrupted_sweep_goes_on_from_its_checkpoints(tmp_path):
+    import os
+
+    case = long_case(tmp_path, "sweep", end_time=2.0)
+    command = [sys.executable, "-m", "pyslick", "sweep", str(case), "--cr", "0.5", "0.9",
+               "--output-root", str(tmp_path / "runs"), "--name", "s"]
+    process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+    runs = [tmp_path / "runs" / "s" / name for name in ("cr0.5", "cr0.9")]
+    deadline = time.monotonic() + 60
+    while not all((r / "case.nml.part").exists() for r in runs):
+        assert time.monotonic() < deadline and process.poll() is None
+        time.sleep(0.05)
+    time.sleep(0.5)
+    os.killpg(process.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "the same command goes on" in stderr and "Traceback" not in stderr
+    for r in runs:
+        assert json.loads((r / "summary.json").read_text())["status"] == "interrupted"
+        assert (r / "checkpoint.bin").is_file()
+
+    again = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr
+    for r, cr in zip(runs, (0.5, 0.9)):
+        summary = json.loads((r / "summary.json").read_text())
+        assert summary["status"] == "completed" and summary["resumed_from_step"] > 0
+        whole = pyslick.run(case, quiet=True, cr=cr, run_name=f"whole{cr}",
+                            output_root=str(tmp_path / "whole"))
+        assert outputs(r) == outputs(whole.directory)
