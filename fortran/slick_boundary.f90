@@ -55,6 +55,9 @@ contains
     logical :: hit
 
     collisions = 0
+    ! Particles collide independently, so threads share them with the same result.
+    !$omp parallel do schedule(static) private(pass, hit, k, d, shift, normal_speed) &
+    !$omp reduction(+:collisions)
     do a = 1, size(x)
       do pass = 1, max_passes
         hit = .false.
@@ -80,6 +83,7 @@ contains
         if (.not. hit) exit
       end do
     end do
+    !$omp end parallel do
   end subroutine collide_with_planes
 
 end module slick_boundary

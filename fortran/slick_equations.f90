@@ -208,10 +208,16 @@ contains
   subroutine equation_of_state(model, particles)
     type(sph_model), intent(in) :: model
     type(particle_set), intent(inout) :: particles
-    integer :: n
+    integer :: n, a
     n = particles%mobile
-    particles%pressure(1:n) = tait_pressure(model, particles%density(1:n))
-    particles%sound_speed(1:n) = tait_sound_speed(model, particles%density(1:n))
+    ! Threaded although it is O(N): a serial pass here leaves the other thread waiting
+    ! (5 % of a step at 1e5 particles on two threads).
+    !$omp parallel do schedule(static)
+    do a = 1, n
+      particles%pressure(a) = tait_pressure(model, particles%density(a))
+      particles%sound_speed(a) = tait_sound_speed(model, particles%density(a))
+    end do
+    !$omp end parallel do
   end subroutine equation_of_state
 
   !> Rates of the moving particles from the current state (pressure and sound speed must
