@@ -109,7 +109,7 @@ def scaling(results):
         dx = 1.0 / side
         dt = PAPER_DT * dx / PAPER_DX
         for threads in (1, 2):
-            rows.append(run_point(results, f"scale{side * side}", threads=threads,
+            rows.append(run_point(results, f"scale{side * side}", threads=threads, repeats=3,
                                   particle_spacing=dx, time_step=dt, end_time=30.5 * dt,
                                   series_every=1000000))
     return rows
@@ -185,7 +185,8 @@ def report(results, finest):
               "cut into max(2, threads) chunks; tested in tests/test_entry_points.py).", ""]
 
     lines += ["## Cost per particle-step from 1e3 to 1e6 particles", "",
-              "The paper's scene at dx = 1/side, 30 steps of dt = 1.41e-4 dx/0.02.", "",
+              "The paper's scene at dx = 1/side, 30 steps of dt = 1.41e-4 dx/0.02; loop times are "
+              "medians of 3 runs.", "",
               "| particles | threads | loop (s) | ns per particle-step | speed-up | max RSS (MB) | bytes per particle |",
               "|---|---|---|---|---|---|---|"]
     for side in (32, 100, 316, 1000):
