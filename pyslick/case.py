@@ -70,6 +70,10 @@ def case_variables() -> dict[str, str]:
     return {name: group for group, values in defaults.items() for name in values}
 
 
+#: Overrides that do not change a run's results, and so not its directory either.
+UNNAMED = {"run_name", "progress", "checkpoint_every"}
+
+
 def _plain_value(value: Any) -> bool:
     """True for what a namelist variable can hold: a scalar, or a list of numbers."""
     if isinstance(value, (list, tuple)):
@@ -123,7 +127,7 @@ class Case:
             if known[name] not in groups:
                 groups[known[name]] = {}
             groups[known[name]][name] = value
-            if name != "run_name":
+            if name not in UNNAMED:
                 # A directory name from any value: no separators, blanks or control bytes.
                 suffix.append(re.sub(r"[^A-Za-z0-9._+-]", "_", f"{key}{value}"))
         base = str(self.groups.get("output", {}).get("run_name", "") or self.name)
