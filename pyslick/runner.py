@@ -30,13 +30,7 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     """
     if not isinstance(case, Case):
         case = Case.load(case)
-    if resume and "end_time" in overrides:
-        # Resuming continues the run the case names: a later end_time is no new run.
-        later = overrides.pop("end_time")
-        if overrides:
-            case = case.replace(**overrides)
-        case = case.replace(run_name=case.name, end_time=later)
-    elif overrides:
+    if overrides:
         case = case.replace(**overrides)
     api = _api()
     if threads is not None:

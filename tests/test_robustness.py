@@ -211,15 +211,18 @@ def test_interrupted_sweep_goes_on_from_its_checkpoints(tmp_path):
         assert outputs(r) == outputs(whole.directory)
 
 
-def test_resume_with_a_later_end_time_override_continues_the_same_run(tmp_path):
+def test_resume_takes_the_overrides_of_the_run_it_continues(tmp_path):
     case = long_case(tmp_path, "c", 0.05)
     case.write_text(case.read_text().replace("run_name = 'c', ", ""))
-    first = pyslick.run(case, quiet=True, checkpoint_every=100)
-    assert first.directory.name == case.stem  # checkpoint_every changes no result
-    longer = pyslick.run(case, quiet=True, resume=True, end_time=0.1)
+    first = pyslick.run(case, quiet=True, checkpoint_every=100, cr=0.5)
+    # checkpoint_every changes no result, so it does not rename the run.
+    assert first.directory.name == f"{case.stem}-cr0.5"
+    # A later end_time, in the same directory by its run name.
+    longer = pyslick.run(case, quiet=True, resume=True, cr=0.5, end_time=0.1,
+                         run_name=first.directory.name)
     assert longer.directory == first.directory
     assert longer.summary["resumed_from_step"] == 200
     assert longer.time[-1] == pytest.approx(0.1)
-    fresh = pyslick.run(case, quiet=True, end_time=0.1)
-    assert fresh.directory.name == f"{case.stem}-end_time0.1"
+    fresh = pyslick.run(case, quiet=True, cr=0.5, end_time=0.1)
+    assert fresh.directory.name == f"{case.stem}-cr0.5-end_time0.1"
     assert outputs(fresh.directory) == outputs(longer.directory)
