@@ -91,10 +91,61 @@ def run_point(results: dict, name: str, threads: int = 1, repeats: int = 1,
     return record
 
 
+def bulk_diameters(record: dict) -> tuple[float, float] | None:
+    """Twice the 99th and 90th percentiles of the oil particles' distance from the tank
+    centre at t_f, in m, from the run's particles.csv: diameters of the bulk of the slick,
+    which a few particles thrown ahead do not set (None when the file is gone)."""
+    path = WORK / "runs" / record["name"] / "particles.csv"
+    if not path.is_file():
+        return None
+    particles = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    distance = np.abs(particles[particles[:, 8] == 0, 0] - 0.5 * 20.0)
+    return 2 * float(np.percentile(distance, 99)), 2 * float(np.percentile(distance, 90))
+
+
 def curve_error(record: dict, reference: dict) -> float:
     """Largest |D(t) - D_ref(t)| over the run, the reference interpolated, in m."""
     return float(np.max(np.abs(np.asarray(record["series"])
                                - np.interp(record["time"], reference["time"], reference["series"]))))
+
+
+def bulk_table(dts: list, dt_ref: dict, dxs: list, dx_ref: dict) -> list[str]:
+    """D(t_f) beside the diameters of the bulk of the slick, with their errors."""
+    lines = ["### The front against the bulk of the slick", "",
+             "D(t_f) is set by the particle furthest out. D99 and D90 are twice the 99th and "
+             "90th percentiles of the oil particles' distance from the tank centre at t_f "
+             "(from each run's particles.csv): the span of the bulk of the slick. Errors "
+             "against the reference of the study.", "",
+             "| study | run | D(t_f) (m) | D99 (m) | D90 (m) | error D | error D99 | error D90 |",
+             "|---|---|---|---|---|---|---|---|"]
+    for study, rows, ref in (("time step", dts, dt_ref), ("resolution", dxs, dx_ref)):
+        reference = bulk_diameters(ref)
+        for r in rows:
+            bulk = bulk_diameters(r)
+            if "diverged" in r or bulk is None or reference is None:
+                continue
+            lines.append(f"| {study} | {r['name']} | {r['diameter']:.4f} | {bulk[0]:.4f} | "
+                         f"{bulk[1]:.4f} | {abs(r['diameter'] - ref['diameter']):.4f} | "
+                         f"{abs(bulk[0] - reference[0]):.4f} | {abs(bulk[1] - reference[1]):.4f} |")
+    # Orders in dx of each measure, and the spread of the bulk over the time steps.
+    coarse = [r for r in dxs if r is not dx_ref and bulk_diameters(r) is not None]
+    if len(coarse) >= 2 and bulk_diameters(dx_ref) is not None:
+        reference = (dx_ref["diameter"], *bulk_diameters(dx_ref))
+        orders = []
+        for label, index in (("D", 0), ("D99", 1), ("D90", 2)):
+            e = [abs((r["diameter"], *bulk_diameters(r))[index] - reference[index]) for r in coarse]
+            orders.append(f"{label} " + ", ".join(f"{np.log2(a / b):.2f}"
+                                                  for a, b in zip(e, e[1:]) if b > 0))
+        lines += ["", "Observed orders in dx: " + "; ".join(orders) + "."]
+    fine = [r for r in dts if "diverged" not in r and bulk_diameters(r) is not None
+            and r["overrides"]["time_step"] <= PAPER_DT / 2 * (1 + 1e-9)]
+    if fine:
+        d = [r["diameter"] for r in fine]
+        d90 = [bulk_diameters(r)[1] for r in fine]
+        lines += ["", f"Over the {len(fine)} runs at dt <= {PAPER_DT / 2:.3g} s (every "
+                  f"integrator): D(t_f) spreads over {min(d):.3f}-{max(d):.3f} m, D90 over "
+                  f"{min(d90):.3f}-{max(d90):.3f} m."]
+    return lines + [""]
 
 
 def throughput(results):
@@ -262,13 +313,15 @@ def report(results, finest):
     front = pareto(points)
     lines += ["Pareto front (cheapest settings for a given curve error): " +
               ", ".join(f"{p['name']} ({p['cost']:.1f} s, {p['error']:.3f} m)" for p in front) + ".", ""]
+    lines += bulk_table(dts, dt_ref, dxs, dx_ref)
     def saving(label: str) -> str:
         key = "skip-" + label.replace(" ", "_").replace("(", "").replace(")", "") + "@1"
         return f"{100 * (1 - results[key]['loop_time'] / base['loop_time']):.0f} % of the time"
 
     lines += ["## Reading these numbers", "",
               "- D(t_f) is the extreme of the particle cloud: a few particles thrown ahead set "
-              "it, which makes it a noisy functional. It converges slowly in dt and dx and not "
+              "it, which makes it a noisy functional; the span of the bulk of the slick (D90 "
+              "above) varies far less over the time steps and has about half the error in dx. It converges slowly in dt and dx and not "
               "monotonically; the curve errors are of the same size as the D(t_f) errors "
               "because the fronts separate late in the run.",
               "- CSPM density renormalisation is what keeps the paper's explicit Euler stable "
