@@ -321,8 +321,8 @@ def report(results, finest):
     lines += ["## Reading these numbers", "",
               "- D(t_f) is the extreme of the particle cloud: a few particles thrown ahead set "
               "it, which makes it a noisy functional; the span of the bulk of the slick (D90 "
-              "above) varies far less over the time steps and has about half the error in dx. It converges slowly in dt and dx and not "
-              "monotonically; the curve errors are of the same size as the D(t_f) errors "
+              "above) varies far less over the time steps and has about half the error in dx. "
+              "D(t_f) converges slowly in dt and dx and not monotonically; the curve errors are of the same size as the D(t_f) errors "
               "because the fronts separate late in the run.",
               "- CSPM density renormalisation is what keeps the paper's explicit Euler stable "
               "here: without it, or applied only every 30 steps, a particle's density falls "
