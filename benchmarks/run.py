@@ -111,6 +111,12 @@ def curve_error(record: dict, reference: dict) -> float:
 
 def bulk_table(dts: list, dt_ref: dict, dxs: list, dx_ref: dict) -> list[str]:
     """D(t_f) beside the diameters of the bulk of the slick, with their errors."""
+    # (D, D99, D90) of every run that finished and still has its particles.csv.
+    measures = {}
+    for r in dts + dxs:
+        bulk = None if "diverged" in r else bulk_diameters(r)
+        if bulk is not None:
+            measures[r["name"]] = (r["diameter"], *bulk)
     lines = ["### The front against the bulk of the slick", "",
              "D(t_f) is set by the particle furthest out. D99 and D90 are twice the 99th and "
              "90th percentiles of the oil particles' distance from the tank centre at t_f "
@@ -119,29 +125,29 @@ def bulk_table(dts: list, dt_ref: dict, dxs: list, dx_ref: dict) -> list[str]:
              "| study | run | D(t_f) (m) | D99 (m) | D90 (m) | error D | error D99 | error D90 |",
              "|---|---|---|---|---|---|---|---|"]
     for study, rows, ref in (("time step", dts, dt_ref), ("resolution", dxs, dx_ref)):
-        reference = bulk_diameters(ref)
+        reference = measures.get(ref["name"])
         for r in rows:
-            bulk = bulk_diameters(r)
-            if "diverged" in r or bulk is None or reference is None:
+            m = measures.get(r["name"])
+            if m is None or reference is None:
                 continue
-            lines.append(f"| {study} | {r['name']} | {r['diameter']:.4f} | {bulk[0]:.4f} | "
-                         f"{bulk[1]:.4f} | {abs(r['diameter'] - ref['diameter']):.4f} | "
-                         f"{abs(bulk[0] - reference[0]):.4f} | {abs(bulk[1] - reference[1]):.4f} |")
+            errors = [abs(a - b) for a, b in zip(m, reference)]
+            lines.append(f"| {study} | {r['name']} | {m[0]:.4f} | {m[1]:.4f} | {m[2]:.4f} | "
+                         f"{errors[0]:.4f} | {errors[1]:.4f} | {errors[2]:.4f} |")
     # Orders in dx of each measure, and the spread of the bulk over the time steps.
-    coarse = [r for r in dxs if r is not dx_ref and bulk_diameters(r) is not None]
-    if len(coarse) >= 2 and bulk_diameters(dx_ref) is not None:
-        reference = (dx_ref["diameter"], *bulk_diameters(dx_ref))
+    coarse = [measures[r["name"]] for r in dxs if r is not dx_ref and r["name"] in measures]
+    if len(coarse) >= 2 and dx_ref["name"] in measures:
+        reference = measures[dx_ref["name"]]
         orders = []
-        for label, index in (("D", 0), ("D99", 1), ("D90", 2)):
-            e = [abs((r["diameter"], *bulk_diameters(r))[index] - reference[index]) for r in coarse]
+        for index, label in enumerate(("D", "D99", "D90")):
+            e = [abs(m[index] - reference[index]) for m in coarse]
             orders.append(f"{label} " + ", ".join(f"{np.log2(a / b):.2f}"
                                                   for a, b in zip(e, e[1:]) if b > 0))
         lines += ["", "Observed orders in dx: " + "; ".join(orders) + "."]
-    fine = [r for r in dts if "diverged" not in r and bulk_diameters(r) is not None
+    fine = [measures[r["name"]] for r in dts if r["name"] in measures
             and r["overrides"]["time_step"] <= PAPER_DT / 2 * (1 + 1e-9)]
     if fine:
-        d = [r["diameter"] for r in fine]
-        d90 = [bulk_diameters(r)[1] for r in fine]
+        d = [m[0] for m in fine]
+        d90 = [m[2] for m in fine]
         lines += ["", f"Over the {len(fine)} runs at dt <= {PAPER_DT / 2:.3g} s (every "
                   f"integrator): D(t_f) spreads over {min(d):.3f}-{max(d):.3f} m, D90 over "
                   f"{min(d90):.3f}-{max(d90):.3f} m."]

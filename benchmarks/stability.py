@@ -78,11 +78,7 @@ def points() -> list[tuple[str, dict]]:
         for alpha in (0.0, 0.1, 0.3, 0.6, 1.0):
             out.append((f"grid-dt{factor}-alpha{alpha}",
                         {"time_step": PAPER["time_step"] * factor, "av_alpha": alpha}))
-    # Names repeat where sweeps cross (dt 1.0 is the paper's point): run each once.
-    unique = {}
-    for name, overrides in out:
-        unique.setdefault(json.dumps(overrides, sort_keys=True), (name, overrides))
-    return list(unique.values())
+    return out
 
 
 def run_point(name: str, overrides: dict) -> dict:
@@ -137,25 +133,10 @@ def sweep_table(results: dict, prefix: str, label: str, values, fmt) -> list[str
     for value in values:
         row = []
         for gravity in GRAVITIES:
-            record = find(results, f"{prefix}{value}-{gravity}")
+            record = results.get(f"{prefix}{value}-{gravity}")
             row.append(cell(record) if record else "-")
         lines.append(f"| {fmt(value)} | {row[0]} | {row[1]} |")
     return lines
-
-
-def find(results: dict, name: str) -> dict | None:
-    """A point by name, or the same point stored under the name of another sweep."""
-    if name in results:
-        return results[name]
-    wanted = dict(points()).get(name)
-    for record in results.values():
-        if wanted is not None and record["overrides"] == wanted:
-            return record
-    # The paper's point of each sweep is the dt1.0 point.
-    for prefix in ("cr0.92", "alpha0.3", "b1.0", "dx0.02"):
-        if name.startswith(prefix + "-"):
-            return results.get(name.replace(prefix, "dt1.0"))
-    return None
 
 
 def draw_map(results: dict) -> Path:
@@ -168,7 +149,7 @@ def draw_map(results: dict) -> Path:
     colours = {"finished": "tab:green"}
     for i, factor in enumerate(factors):
         for j, alpha in enumerate(alphas):
-            record = find(results, f"grid-dt{factor}-alpha{alpha}")
+            record = results.get(f"grid-dt{factor}-alpha{alpha}")
             if record is None:
                 continue
             ok = record["outcome"] == "finished"

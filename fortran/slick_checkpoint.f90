@@ -11,12 +11,11 @@
 !> It holds the effective case it belongs to; a checkpoint of another case is refused.
 module slick_checkpoint
   use slick_kinds, only: dp, message_length
-  use slick_status, only: status_ok, status_bad_value, status_output_failed, status_missing_file
+  use slick_status, only: status_ok, status_bad_value, status_missing_file
   use slick_integrator, only: solver_state
   use slick_neighbours, only: restore_pairs
   use slick_health, only: health_record
-  use slick_files, only: replace_file, remove_file
-  use slick_output, only: partial_suffix
+  use slick_output, only: open_partial, finish
   implicit none
   private
   public :: write_checkpoint, read_checkpoint, case_fingerprint, checkpoint_file
@@ -66,12 +65,8 @@ contains
     character(len=*), intent(out) :: message
     integer :: unit, ios, m
     character(len=message_length) :: io_message
-    logical :: renamed
 
-    status = status_ok
-    message = ''
-    open (newunit=unit, file=trim(path)//partial_suffix, access='stream', form='unformatted', &
-          status='replace', action='write', iostat=ios, iomsg=io_message)
+    call open_partial(path, unit, ios, io_message, binary=.true.)
     if (ios == 0) then
       m = state%pairs%count
       associate (p => state%particles, pairs => state%pairs)
@@ -82,23 +77,17 @@ contains
           pairs%i(1:m), pairs%j(1:m), pairs%x_built, pairs%y_built, time, diameter, left, &
           right, health
       end associate
-      close (unit)
     end if
-    if (ios == 0) then
-      call replace_file(trim(path)//partial_suffix, path, renamed)
-      if (renamed) return
-      io_message = 'cannot rename the temporary file'
-    end if
-    call remove_file(trim(path)//partial_suffix)
-    status = status_output_failed
-    message = trim(path)//': cannot write the checkpoint: '//trim(io_message)
+    call finish(path, unit, ios, io_message, status, message)
   end subroutine write_checkpoint
 
-  !> Restore `state` (built for the same case) and the series from a checkpoint. `rows`
-  !> is how many series rows it held; the arrays must have room for them.
-  subroutine read_checkpoint(path, fingerprint, state, time, diameter, left, right, rows, &
-                             health, status, message)
+  !> Restore `state` (built for the same case) and the series from a checkpoint taken
+  !> at most `last_step` steps in. `rows` is how many series rows it held; the arrays
+  !> must have room for them.
+  subroutine read_checkpoint(path, fingerprint, last_step, state, time, diameter, left, &
+                             right, rows, health, status, message)
     character(len=*), intent(in) :: path, fingerprint
+    integer, intent(in) :: last_step
     type(solver_state), intent(inout) :: state
     real(dp), intent(inout) :: time(:), diameter(:), left(:), right(:)
     integer, intent(out) :: rows
@@ -145,9 +134,11 @@ contains
       call refuse('its particles, time step or series do not fit this case')
       return
     end if
-    if (rows > size(time)) then
+    if (state%step > last_step .or. rows > size(time)) then
       ! The same case (the fingerprint matched) with an earlier end: nothing to continue.
-      call refuse('it is after end_time; raise end_time to go on from it')
+      write (io_message, '(a,i0,a,es10.3,a)') 'it is at step ', state%step, ' (t = ', &
+        state%step * time_step, ' s), after end_time; raise end_time to go on from it'
+      call refuse(trim(io_message))
       return
     end if
     associate (p => state%particles)

@@ -110,8 +110,7 @@ contains
       do k = 1, size(r)
         inv_h = 1.0_dp / h(k)
         q = r(k) * inv_h
-        scale = sigma * inv_h * inv_h
-        scale = scale * (1.0_dp + cube * (inv_h - 1.0_dp))
+        scale = sigma * inv_h * inv_h * (1.0_dp + cube * (inv_h - 1.0_dp))
         far = max(2.0_dp - q, 0.0_dp)
         near = max(1.0_dp - q, 0.0_dp)
         ! 1 - 1.5 q^2 + 0.75 q^3 = (2 - q)^3 / 4 - (1 - q)^3 on q < 1.
@@ -127,8 +126,7 @@ contains
       do k = 1, size(r)
         inv_h = 1.0_dp / h(k)
         q = r(k) * inv_h
-        scale = sigma * inv_h * inv_h
-        scale = scale * (1.0_dp + cube * (inv_h - 1.0_dp))
+        scale = sigma * inv_h * inv_h * (1.0_dp + cube * (inv_h - 1.0_dp))
         far = max(1.0_dp - 0.5_dp * q, 0.0_dp)
         w(k) = scale * far**4 * (2.0_dp * q + 1.0_dp)
         gradient(k) = -5.0_dp * scale * inv_h**2 * far**3

@@ -8,7 +8,7 @@ module slick_output
   implicit none
   private
   public :: write_series, write_particles, write_snapshot, write_summary, summary_entry
-  public :: partial_suffix
+  public :: partial_suffix, open_partial, finish
 
   character(len=*), parameter :: partial_suffix = '.part'
 
@@ -134,12 +134,23 @@ contains
     call finish(path, unit, ios, io_message, status, message)
   end subroutine write_summary
 
-  subroutine open_partial(path, unit, ios, io_message)
+  !> Open the temporary file of `path` for writing: formatted text, or with `binary`
+  !> unformatted stream.
+  subroutine open_partial(path, unit, ios, io_message, binary)
     character(len=*), intent(in) :: path
     integer, intent(out) :: unit, ios
     character(len=*), intent(out) :: io_message
-    open (newunit=unit, file=trim(path)//partial_suffix, status='replace', action='write', &
-          iostat=ios, iomsg=io_message)
+    logical, intent(in), optional :: binary
+    logical :: stream
+    stream = .false.
+    if (present(binary)) stream = binary
+    if (stream) then
+      open (newunit=unit, file=trim(path)//partial_suffix, access='stream', &
+            form='unformatted', status='replace', action='write', iostat=ios, iomsg=io_message)
+    else
+      open (newunit=unit, file=trim(path)//partial_suffix, status='replace', action='write', &
+            iostat=ios, iomsg=io_message)
+    end if
   end subroutine open_partial
 
   !> Close the temporary file and give it its final name, or delete it on error.

@@ -3,7 +3,7 @@
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
   use slick_kinds, only: dp, i8, message_length, path_length
-  use slick_status, only: status_ok, status_output_failed, status_bad_value, status_interrupted
+  use slick_status, only: status_ok, status_output_failed, status_interrupted
   use slick_namelist, only: read_text_file
   use slick_checkpoint, only: write_checkpoint, read_checkpoint, case_fingerprint, &
                               checkpoint_file
@@ -124,15 +124,10 @@ contains
     rows = 0
     call store_row()
     if (resume) then
-      call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, state, &
-                           record%time, record%diameter, record%left_front, &
-                           record%right_front, rows, record%health, status, message)
-      if (status == status_ok .and. state%step > total_steps) then
-        status = status_bad_value
-        write (message, '(a,i0,a,es10.3,a)') trim(record%directory)//'/'//checkpoint_file// &
-          ': the checkpoint is at step ', state%step, ' (t = ', state%step * state%time_step, &
-          ' s), after end_time; raise end_time to go on from it'
-      end if
+      call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, &
+                           total_steps, state, record%time, record%diameter, &
+                           record%left_front, record%right_front, rows, record%health, &
+                           status, message)
       if (status /= status_ok) then
         call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
         return
