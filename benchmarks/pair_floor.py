@@ -4,7 +4,7 @@ solver's speed, measured outside the solver.
     python benchmarks/pair_floor.py       # about a minute; writes docs/pair_floor.md
 
 Compiles benchmarks/pair_floor.f90 with gfortran at -O3 (the solver's build, baseline
-x86-64) and at -O3 -march=native, runs each build `--repeats` times, and keeps the median
+x86-64), at -O3 -march=native, and at -O3 -march=native in single precision, runs each build `--repeats` times, and keeps the median
 ns per pair and step of each loop form in benchmarks/pair_floor.json. Each figure is then
 scaled to the whole cr092 run (its pairs inside the support at the start, times its
 steps) and set beside the solver's own time from benchmarks/results.json.
@@ -27,8 +27,14 @@ RESULTS = ROOT / "pair_floor.json"
 DOC = ROOT.parent / "docs" / "pair_floor.md"
 # The paper's run: 2,500 particles for t_f = 0.8244 s at dt = 1.41e-4 s.
 CR092_STEPS = 5847
-BUILDS = {"-O3 (as the solver is built)": ["-O3", "-fopenmp-simd"],
-          "-O3 -march=native": ["-O3", "-fopenmp-simd", "-march=native"]}
+# build: (gfortran flags, single precision?). Single precision rebuilds the same loops
+# with every real 4 bytes wide (twice the numbers per vector register): a bound on what
+# giving up double precision could buy, not a proposal.
+BUILDS = {"-O3 (as the solver is built)": (["-O3", "-fopenmp-simd"], False),
+          "-O3 -march=native": (["-O3", "-fopenmp-simd", "-march=native"], False),
+          "-O3 -march=native, single precision": (["-O3", "-fopenmp-simd", "-march=native"],
+                                                  True)}
+DOUBLE = "integer, parameter :: dp = kind(1.0d0)"
 FORMS = {
     "plain_half": "pressure, artificial viscosity, continuity; each pair once (the issue's "
                   "plain loop)",
@@ -38,11 +44,17 @@ FORMS = {
 }
 
 
-def measure(flags: list[str], repeats: int) -> dict[str, dict]:
-    """Median ns per pair and step of each loop form for one set of compiler flags."""
+def measure(flags: list[str], single: bool, repeats: int) -> dict[str, dict]:
+    """Median ns per pair and step of each loop form for one build."""
     with tempfile.TemporaryDirectory() as work:
         program = Path(work) / "pair_floor"
-        subprocess.run(["gfortran", *flags, "-J", work, str(SOURCE), "-o", str(program)],
+        source = Path(work) / "pair_floor.f90"
+        text = SOURCE.read_text()
+        if DOUBLE not in text:
+            raise RuntimeError(f"{SOURCE}: the kind line {DOUBLE!r} is gone")
+        source.write_text(text.replace(DOUBLE, DOUBLE.replace("1.0d0", "1.0")) if single
+                          else text)
+        subprocess.run(["gfortran", *flags, "-J", work, str(source), "-o", str(program)],
                        check=True)
         runs: dict[str, list[float]] = {}
         pairs = 0
@@ -97,13 +109,24 @@ def report(results: dict) -> str:
                      "unit, with its list building (a skin adds a fifth more pairs), O(N) "
                      "work and output included; its pair passes alone take about 80 % of "
                      "that (docs/performance.md).")
+    seconds = {(build, name): record["ns_per_pair"] * 1e-9 * record["pairs"] * CR092_STEPS
+               for build, forms in results["builds"].items() for name, record in forms.items()}
+    double = min(s for (build, name), s in seconds.items()
+                 if name == "all_full" and "single" not in build)
+    single = min((s for (build, name), s in seconds.items()
+                  if name == "all_full" and "single" in build), default=None)
+    plain = min(s for (build, name), s in seconds.items()
+                if name == "plain_half" and "single" not in build)
     lines += [
         "",
-        "Issue 4 asked for cr092 in 1.0 s on one thread. With all the physics the case "
-        "enables, the fastest of these loops needs several times that for its pair work "
-        "alone, and even the plain loop of pressure, viscosity and continuity does not reach "
-        "it: on this machine (AMD EPYC of 2017, 128-bit floating-point units, no AVX-512) "
-        "the target lies below what the hardware allows in double precision. See "
+        "Issue 4 asked for cr092 in 1.0 s on one thread with all the physics the case "
+        f"enables. The fastest form of those pair loops needs {double:.1f} s for its pair work "
+        "alone in double precision"
+        + (f" and still {single:.1f} s in single precision" if single else "")
+        + f"; even the plain loop of pressure, viscosity and continuity needs {plain:.1f} s in "
+        "double precision. "
+        "On this machine (AMD EPYC of 2017: 128-bit floating-point units, so AVX2 runs at "
+        "half width, no AVX-512) the target lies below what the hardware allows. See "
         "docs/performance.md for what follows from it.",
         "",
     ]
@@ -121,7 +144,8 @@ def main() -> int:
         if shutil.which("gfortran") is None:
             print("pair_floor: gfortran not found on PATH", file=sys.stderr)
             return 1
-        builds = {build: measure(flags, args.repeats) for build, flags in BUILDS.items()}
+        builds = {build: measure(flags, single, args.repeats)
+                  for build, (flags, single) in BUILDS.items()}
         pairs = next(iter(next(iter(builds.values())).values()))["pairs"]
         results = {"builds": builds, "pairs": pairs}
         RESULTS.write_text(json.dumps(results, indent=1))
