@@ -1,70 +1,76 @@
 !> How fast can the pair loops of the paper's scene be on this machine?
 !>
-!> A stand-alone measurement, not part of the solver: 2,500 particles on the cr092 lattice
-!> (dx = 0.02 m, h = 1.3 dx, jittered by 10 % of dx), exact neighbour lists (no skin), and
-!> two forms of the work one step does over its pairs, each timed over many repeats:
+!> A measurement beside the solver: 2,500 particles on the cr092 lattice (dx = 0.02 m,
+!> h = 1.3 dx, jittered by 10 % of dx, small random velocities), the solver's neighbour
+!> list (slick_neighbours, with the solver's skin or with none), and the work one step does
+!> over those pairs, timed over many repeats in three forms:
 !>
 !>   plain_half  issue 4's "plain cell-list loop": pressure, artificial viscosity and
 !>               continuity only, each pair once, added to both particles (scalar code);
 !>   all_full    every pair term cr092 uses (the CSPM density sums of Eq. 4, then Eqs. 1,
 !>               2 with the laminar term, 6 and the CSPM moments) over a full list (each
 !>               pair twice, from both sides), so a particle only gathers and never
-!>               scatters, the inner loops under `!$omp simd`: the form that vectorises.
-!>               The solver itself does the same work over a half list in scalar loops.
+!>               scatters, the inner loops under `!$omp simd`: the form that vectorises;
+!>   solver      the same work done by the solver's own passes (evaluate_kernels,
+!>               renormalise_density, compute_rates of slick_equations), on one thread.
 !>
-!> Prints one line per form: name, pairs, ns per pair and step. benchmarks/pair_floor.py
-!> compiles it with and without -march=native and writes docs/pair_floor.md.
+!> `pair_floor loops SKIN` times the first two, `pair_floor solver SKIN` the third (SKIN
+!> as a fraction of the support 2h); each prints lines "form pairs ns-per-pair check".
+!> The loops are in the working precision `wp`, which benchmarks/pair_floor.py also builds
+!> in single precision; positions and the list stay in double (`dp`), as the solver has
+!> them. benchmarks/pair_floor.py compiles and runs it and writes docs/pair_floor.md.
 module pair_floor_loops
   implicit none
   private
-  public :: dp, plain_half, all_full
+  public :: wp, plain_half, all_full
 
-  integer, parameter :: dp = kind(1.0d0)
-  real(dp), parameter :: pi = 3.14159265358979324_dp
-  real(dp), parameter :: sigma = 10.0_dp / (7.0_dp * pi)     ! 2D cubic spline
-  real(dp), parameter :: alpha = 0.3_dp, epsilon = 0.01_dp
+  !> Working precision of the loops (see benchmarks/pair_floor.py).
+  integer, parameter :: wp = kind(1.0d0)
+  real(wp), parameter :: pi = 3.14159265358979324_wp
+  real(wp), parameter :: sigma = 10.0_wp / (7.0_wp * pi)     ! 2D cubic spline
+  real(wp), parameter :: alpha = 0.3_wp, epsilon = 0.01_wp
 
 contains
 
   !> W of the 2D cubic spline, branch-free as in slick_kernels.
-  elemental real(dp) function kernel_w(r, h) result(w)
-    real(dp), intent(in) :: r, h
-    real(dp) :: q
+  elemental real(wp) function kernel_w(r, h) result(w)
+    real(wp), intent(in) :: r, h
+    real(wp) :: q
     q = r / h
-    w = sigma / h**2 * (0.25_dp * max(2.0_dp - q, 0.0_dp)**3 - max(1.0_dp - q, 0.0_dp)**3)
+    w = sigma / h**2 * (0.25_wp * max(2.0_wp - q, 0.0_wp)**3 - max(1.0_wp - q, 0.0_wp)**3)
   end function kernel_w
 
   !> (dW/dr)/r of the 2D cubic spline, branch-free as in slick_kernels.
-  elemental real(dp) function kernel_f(r, h) result(f)
-    real(dp), intent(in) :: r, h
-    real(dp) :: inv_h, q, inside
-    inv_h = 1.0_dp / h
+  elemental real(wp) function kernel_f(r, h) result(f)
+    real(wp), intent(in) :: r, h
+    real(wp) :: inv_h, q, inside
+    inv_h = 1.0_wp / h
     q = r * inv_h
-    inside = 0.5_dp + sign(0.5_dp, 1.0_dp - q)
-    f = sigma * inv_h**4 * (inside * (-3.0_dp + 2.25_dp * q) &
-                            - (1.0_dp - inside) * 0.75_dp * max(2.0_dp - q, 0.0_dp)**2 &
-                            / max(q, 1.0_dp))
+    inside = 0.5_wp + sign(0.5_wp, 1.0_wp - q)
+    f = sigma * inv_h**4 * (inside * (-3.0_wp + 2.25_wp * q) &
+                            - (1.0_wp - inside) * 0.75_wp * max(2.0_wp - q, 0.0_wp)**2 &
+                            / max(q, 1.0_wp))
   end function kernel_f
 
   !> Pressure, Eq. 6 and Eq. 1 over a half list (i < j), scattered to both particles.
   pure subroutine plain_half(i, j, x, y, h, vx, vy, mass, rho, c, p_rho2, drho, ax, ay)
     integer, intent(in) :: i(:), j(:)
-    real(dp), intent(in) :: x(:), y(:), h(:), vx(:), vy(:), mass(:), rho(:), c(:), p_rho2(:)
-    real(dp), intent(inout) :: drho(:), ax(:), ay(:)
+    real(wp), intent(in) :: x(:), y(:), h(:), vx(:), vy(:), mass(:), rho(:), c(:), p_rho2(:)
+    real(wp), intent(inout) :: drho(:), ax(:), ay(:)
     integer :: k, a, b
-    real(dp) :: dx, dy, r2, h_ab, f, v_dot_x, chi, term
+    real(wp) :: dx, dy, r2, h_ab, f, v_dot_x, chi, term
     do k = 1, size(i)
       a = i(k)
       b = j(k)
       dx = x(a) - x(b)
       dy = y(a) - y(b)
       r2 = dx * dx + dy * dy
-      h_ab = 0.5_dp * (h(a) + h(b))
+      h_ab = 0.5_wp * (h(a) + h(b))
       f = kernel_f(sqrt(r2), h_ab)
       v_dot_x = (vx(a) - vx(b)) * dx + (vy(a) - vy(b)) * dy
-      chi = h_ab * min(v_dot_x, 0.0_dp) / (r2 + epsilon * h_ab**2)
-      term = (p_rho2(a) + p_rho2(b) - alpha * 0.5_dp * (c(a) + c(b)) * chi &
-              / (0.5_dp * (rho(a) + rho(b)))) * f
+      chi = h_ab * min(v_dot_x, 0.0_wp) / (r2 + epsilon * h_ab**2)
+      term = (p_rho2(a) + p_rho2(b) - alpha * 0.5_wp * (c(a) + c(b)) * chi &
+              / (0.5_wp * (rho(a) + rho(b)))) * f
       drho(a) = drho(a) + mass(b) * v_dot_x * f
       drho(b) = drho(b) + mass(a) * v_dot_x * f
       ax(a) = ax(a) - mass(b) * term * dx
@@ -80,19 +86,19 @@ contains
   pure subroutine all_full(start, partner, x, y, h, vx, vy, mass, rho, c, p_rho2, vol, nu, &
                            shepard, sums)
     integer, intent(in) :: start(:), partner(:)
-    real(dp), intent(in) :: x(:), y(:), h(:), vx(:), vy(:), mass(:), rho(:), c(:), p_rho2(:)
-    real(dp), intent(in) :: vol(:), nu(:)
-    real(dp), intent(inout) :: shepard(:, :), sums(:, :)
+    real(wp), intent(in) :: x(:), y(:), h(:), vx(:), vy(:), mass(:), rho(:), c(:), p_rho2(:)
+    real(wp), intent(in) :: vol(:), nu(:)
+    real(wp), intent(inout) :: shepard(:, :), sums(:, :)
     integer :: a, k, b
-    real(dp) :: dx, dy, r2, h_ab, w, f, dvx, dvy, v_dot_x, chi, pressure, viscous, laminar
-    real(dp) :: s1, s2, t1, t2, t3, t4, t5, t6, t7
+    real(wp) :: dx, dy, r2, h_ab, w, f, dvx, dvy, v_dot_x, chi, pressure, viscous, laminar
+    real(wp) :: s1, s2, t1, t2, t3, t4, t5, t6, t7
     do a = 1, size(start) - 1
-      s1 = 0.0_dp
-      s2 = 0.0_dp
+      s1 = 0.0_wp
+      s2 = 0.0_wp
       !$omp simd reduction(+:s1, s2)
       do k = start(a), start(a + 1) - 1
         b = partner(k)
-        w = kernel_w(sqrt((x(a) - x(b))**2 + (y(a) - y(b))**2), 0.5_dp * (h(a) + h(b)))
+        w = kernel_w(sqrt((x(a) - x(b))**2 + (y(a) - y(b))**2), 0.5_wp * (h(a) + h(b)))
         s1 = s1 + mass(b) * w
         s2 = s2 + vol(b) * w
       end do
@@ -100,23 +106,23 @@ contains
       shepard(a, 2) = s2
     end do
     do a = 1, size(start) - 1
-      t1 = 0.0_dp; t2 = 0.0_dp; t3 = 0.0_dp; t4 = 0.0_dp; t5 = 0.0_dp; t6 = 0.0_dp
-      t7 = 0.0_dp
+      t1 = 0.0_wp; t2 = 0.0_wp; t3 = 0.0_wp; t4 = 0.0_wp; t5 = 0.0_wp; t6 = 0.0_wp
+      t7 = 0.0_wp
       !$omp simd reduction(+:t1, t2, t3, t4, t5, t6, t7)
       do k = start(a), start(a + 1) - 1
         b = partner(k)
         dx = x(a) - x(b)
         dy = y(a) - y(b)
         r2 = dx * dx + dy * dy
-        h_ab = 0.5_dp * (h(a) + h(b))
+        h_ab = 0.5_wp * (h(a) + h(b))
         f = kernel_f(sqrt(r2), h_ab)
         dvx = vx(a) - vx(b)
         dvy = vy(a) - vy(b)
         v_dot_x = dvx * dx + dvy * dy
         pressure = (p_rho2(a) + p_rho2(b)) * f
-        chi = h_ab * min(v_dot_x, 0.0_dp) / (r2 + epsilon * h_ab**2)
-        viscous = -alpha * 0.5_dp * (c(a) + c(b)) * chi / (0.5_dp * (rho(a) + rho(b))) * f
-        laminar = 2.0_dp * r2 * f / (r2 + epsilon * h_ab**2)
+        chi = h_ab * min(v_dot_x, 0.0_wp) / (r2 + epsilon * h_ab**2)
+        viscous = -alpha * 0.5_wp * (c(a) + c(b)) * chi / (0.5_wp * (rho(a) + rho(b))) * f
+        laminar = 2.0_wp * r2 * f / (r2 + epsilon * h_ab**2)
         t1 = t1 + mass(b) * v_dot_x * f
         t2 = t2 - mass(b) * pressure * dx
         t3 = t3 - mass(b) * pressure * dy
@@ -132,80 +138,132 @@ contains
 end module pair_floor_loops
 
 program pair_floor
-  use pair_floor_loops, only: dp, plain_half, all_full
+  use slick_kinds, only: dp
+  use slick_particles, only: particle_set, allocate_particles
+  use slick_neighbours, only: pair_list, find_pairs
+  use slick_equations, only: sph_model, rate_set, allocate_rates, evaluate_kernels, &
+                             renormalise_density, equation_of_state, compute_rates
+  use pair_floor_loops, only: wp, plain_half, all_full
   implicit none
-  integer, parameter :: side = 50, n = side * side
+  integer, parameter :: side = 50, n = side * side, repeats = 2000
   real(dp), parameter :: spacing = 0.02_dp, h0 = 1.3_dp * spacing
-  real(dp) :: x(n), y(n), h(n), vx(n), vy(n), mass(n), rho(n), c(n), p_rho2(n), vol(n), nu(n)
-  real(dp) :: jitter(n, 4), shepard(n, 2), sums(n, 7), drho(n), ax(n), ay(n)
-  integer, allocatable :: i(:), j(:), start(:), partner(:)
-  integer :: a, b, pairs, full, repeats
-  integer, parameter :: seed_size = 64
+  type(particle_set) :: particles
+  type(pair_list) :: pairs
+  integer, allocatable :: start(:), partner(:), filled(:)
+  real(dp) :: jitter(n, 4), skin
+  integer :: a, k, inside
+  character(len=16) :: form, skin_text
 
-  call random_seed(put=[(12345 + a, a = 1, seed_size)])
+  call get_command_argument(1, form)
+  call get_command_argument(2, skin_text)
+  read (skin_text, *) skin
+  call random_seed(put=[(12345 + a, a = 1, 64)])
   call random_number(jitter)
+  call allocate_particles(particles, n, n)
   do a = 1, n
-    x(a) = spacing * (mod(a - 1, side) + 0.1_dp * (jitter(a, 1) - 0.5_dp))
-    y(a) = spacing * ((a - 1) / side + 0.1_dp * (jitter(a, 2) - 0.5_dp))
+    particles%x(a) = spacing * (mod(a - 1, side) + 0.1_dp * (jitter(a, 1) - 0.5_dp))
+    particles%y(a) = spacing * ((a - 1) / side + 0.1_dp * (jitter(a, 2) - 0.5_dp))
   end do
-  h = h0
-  vx = 0.1_dp * (jitter(:, 3) - 0.5_dp)
-  vy = 0.1_dp * (jitter(:, 4) - 0.5_dp)
-  mass = 850.0_dp * spacing**2
-  rho = 850.0_dp * (1.0_dp + 0.01_dp * jitter(:, 1))
-  c = 31.6_dp
-  p_rho2 = 0.85e5_dp * ((rho / 850.0_dp)**7 - 1.0_dp) / rho**2
-  vol = mass / rho
-  nu = 3.32e-3_dp / rho
+  particles%smoothing_length = h0
+  particles%vx = 0.1_dp * (jitter(:, 3) - 0.5_dp)
+  particles%vy = 0.1_dp * (jitter(:, 4) - 0.5_dp)
+  particles%mass = 850.0_dp * spacing**2
+  particles%density = 850.0_dp * (1.0_dp + 0.01_dp * jitter(:, 1))
 
-  ! Exact lists by brute force: partners closer than the support 2h.
-  allocate (i(n * 20), j(n * 20), start(n + 1), partner(n * 40))
-  pairs = 0
-  full = 0
+  ! The solver's list: pairs closer than 2h plus the skin, each once.
+  call find_pairs(particles%x, particles%y, spread(2.0_dp * h0, 1, n), skin * 2.0_dp * h0, &
+                  n, pairs)
+  inside = count((particles%x(pairs%i(1:pairs%count)) - particles%x(pairs%j(1:pairs%count)))**2 &
+                 + (particles%y(pairs%i(1:pairs%count)) - particles%y(pairs%j(1:pairs%count)))**2 &
+                 < (2.0_dp * h0)**2)
+  ! The same pairs as a full list: each particle's partners together, in either order.
+  allocate (start(n + 1), partner(2 * pairs%count), filled(n))
+  filled = 0
+  do k = 1, pairs%count
+    filled(pairs%i(k)) = filled(pairs%i(k)) + 1
+    filled(pairs%j(k)) = filled(pairs%j(k)) + 1
+  end do
+  start(1) = 1
   do a = 1, n
-    start(a) = full + 1
-    do b = 1, n
-      if (b == a .or. (x(a) - x(b))**2 + (y(a) - y(b))**2 >= (2.0_dp * h0)**2) cycle
-      full = full + 1
-      partner(full) = b
-      if (b > a) then
-        pairs = pairs + 1
-        i(pairs) = a
-        j(pairs) = b
-      end if
-    end do
+    start(a + 1) = start(a) + filled(a)
   end do
-  start(n + 1) = full + 1
-  repeats = 2000
+  filled = start(1:n)
+  do k = 1, pairs%count
+    partner(filled(pairs%i(k))) = pairs%j(k)
+    filled(pairs%i(k)) = filled(pairs%i(k)) + 1
+    partner(filled(pairs%j(k))) = pairs%i(k)
+    filled(pairs%j(k)) = filled(pairs%j(k)) + 1
+  end do
 
-  call time_form('plain_half')
-  call time_form('all_full')
+  select case (form)
+  case ('loops')
+    call time_loops()
+  case ('solver')
+    call time_solver()
+  case default
+    error stop 'usage: pair_floor loops|solver SKIN'
+  end select
 
 contains
 
-  subroutine time_form(name)
+  !> Print one result line: ns per pair inside the support and step.
+  subroutine report(name, seconds, check)
     character(len=*), intent(in) :: name
+    real(dp), intent(in) :: seconds, check
+    print '(a, 1x, i0, 1x, i0, 1x, f0.3, 1x, es12.5)', name, inside, pairs%count, &
+      1.0e9_dp * seconds / repeats / inside, check
+  end subroutine report
+
+  subroutine time_loops()
+    real(wp), dimension(n) :: x, y, h, vx, vy, mass, rho, c, p_rho2, vol, nu, drho, ax, ay
+    real(wp) :: shepard(n, 2), sums(n, 7)
+    integer(8) :: t0, t1, rate
+    integer :: rep, variant
+    x = real(particles%x, wp); y = real(particles%y, wp)
+    h = real(particles%smoothing_length, wp)
+    vx = real(particles%vx, wp); vy = real(particles%vy, wp)
+    mass = real(particles%mass, wp); rho = real(particles%density, wp)
+    c = 31.6_wp
+    p_rho2 = 0.85e5_wp * ((rho / 850.0_wp)**7 - 1.0_wp) / rho**2
+    vol = mass / rho
+    nu = 3.32e-3_wp / rho
+    do variant = 1, 2
+      call system_clock(t0, rate)
+      do rep = 1, repeats
+        shepard = 0.0_wp; sums = 0.0_wp; drho = 0.0_wp; ax = 0.0_wp; ay = 0.0_wp
+        if (variant == 1) then
+          call plain_half(pairs%i(1:pairs%count), pairs%j(1:pairs%count), x, y, h, vx, vy, &
+                          mass, rho, c, p_rho2, drho, ax, ay)
+        else
+          call all_full(start, partner, x, y, h, vx, vy, mass, rho, c, p_rho2, vol, nu, &
+                        shepard, sums)
+        end if
+        ! A dependence of the next repeat on this one, so no repeat can be skipped.
+        vx(1) = vx(1) + 1.0e-30_wp * (ax(1) + sums(1, 4))
+      end do
+      call system_clock(t1)
+      call report(merge('plain_half', 'all_full  ', variant == 1), &
+                  real(t1 - t0, dp) / rate, real(sum(drho) + sum(sums(:, 1)), dp))
+    end do
+  end subroutine time_loops
+
+  subroutine time_solver()
+    type(sph_model) :: model
+    type(rate_set) :: rates
     integer(8) :: t0, t1, rate
     integer :: rep
-    real(dp) :: check
+    model%dynamic_viscosity = 3.32e-3_dp
+    call allocate_rates(rates, n)
+    call equation_of_state(model, particles)
     call system_clock(t0, rate)
     do rep = 1, repeats
-      shepard = 0.0_dp; sums = 0.0_dp; drho = 0.0_dp; ax = 0.0_dp; ay = 0.0_dp
-      select case (name)
-      case ('plain_half')
-        call plain_half(i(1:pairs), j(1:pairs), x, y, h, vx, vy, mass, rho, c, p_rho2, &
-                        drho, ax, ay)
-      case ('all_full')
-        call all_full(start, partner(1:full), x, y, h, vx, vy, mass, rho, c, p_rho2, vol, &
-                      nu, shepard, sums)
-      end select
-      ! A dependence of the next repeat on this one, so no repeat can be skipped.
-      vx(1) = vx(1) + 1.0e-30_dp * (ax(1) + sums(1, 4))
+      call evaluate_kernels(model, particles%x, particles%y, particles%smoothing_length, pairs)
+      call renormalise_density(model, particles, pairs, rates)
+      call compute_rates(model, particles, pairs, rates)
+      particles%vx(1) = particles%vx(1) + 1.0e-30_dp * rates%ax(1)
     end do
     call system_clock(t1)
-    check = sum(drho) + sum(sums(:, 1))
-    print '(a, 1x, i0, 1x, f0.3, 1x, es12.5)', name, pairs, &
-      1.0e9_dp * real(t1 - t0, dp) / rate / repeats / pairs, check
-  end subroutine time_form
+    call report('solver', real(t1 - t0, dp) / rate, sum(rates%density))
+  end subroutine time_solver
 
 end program pair_floor
