@@ -41,6 +41,8 @@ module slick_neighbours
     real(dp) :: skin = 0.0_dp
     ! Cell list work space, kept between builds so the step loop does not allocate.
     integer, allocatable :: cell_start(:), cell_order(:), cell_of(:)
+    ! Positions and supports in cell order, so the search reads its candidates in sequence.
+    real(dp), allocatable :: x_sorted(:), y_sorted(:), support_sorted(:)
   end type pair_list
 
   ! Offsets of the four neighbour cells that, with the cell itself, cover each pair once.
@@ -77,8 +79,8 @@ contains
     real(dp), intent(in) :: skin
     integer, intent(in) :: mobile
     type(pair_list), intent(inout) :: pairs
-    real(dp) :: cell_size, x_min, y_min, span_x, span_y, dx, dy, reach
-    integer :: n, nx, ny, cell, cx, cy, s, a, b, pa, pb, other, last_a, ox, oy, fixed
+    real(dp) :: cell_size, x_min, y_min, span_x, span_y
+    integer :: n, nx, ny, cell, cx, cy, s, pa, other, first, last, ox, oy, fixed
     integer, allocatable :: fixed_i(:), fixed_j(:)
 
     n = size(x)
@@ -114,46 +116,35 @@ contains
     ny = int(span_y / cell_size) + 1
     call bin_particles(x, y, x_min, y_min, cell_size, nx, ny, pairs)
 
+    call sort_by_cell(x, y, support, pairs)
     do cy = 1, ny
       do cx = 1, nx
         cell = cx + (cy - 1) * nx
-        last_a = pairs%cell_start(cell + 1) - 1
-        do pa = pairs%cell_start(cell), last_a
-          a = pairs%cell_order(pa)
+        do pa = pairs%cell_start(cell), pairs%cell_start(cell + 1) - 1
           ! Partners in the same cell come after a in the cell's order (s = 0), then the
           ! four cells of the half stencil.
           do s = 0, 4
             if (s == 0) then
               other = cell
+              first = pa + 1
             else
               ox = cx + half_stencil(1, s)
               oy = cy + half_stencil(2, s)
               if (ox < 1 .or. ox > nx .or. oy > ny) cycle
               other = ox + (oy - 1) * nx
+              first = pairs%cell_start(other)
             end if
-            do pb = merge(pa + 1, pairs%cell_start(other), s == 0), &
-                    pairs%cell_start(other + 1) - 1
-              b = pairs%cell_order(pb)
-              if (a > mobile .and. b > mobile) cycle
-              dx = x(a) - x(b)
-              dy = y(a) - y(b)
-              reach = 0.5_dp * (support(a) + support(b)) + skin
-              if (dx * dx + dy * dy >= reach * reach) cycle
-              ! i is the particle of the outer loop, so each particle's pairs stand
-              ! together and the equations can sum them in registers; a fixed particle
-              ! always goes second, in a list of its own appended at the end.
-              if (a <= mobile .and. b <= mobile) then
-                if (pairs%count == size(pairs%i)) call grow(pairs, 2 * size(pairs%i))
-                pairs%count = pairs%count + 1
-                pairs%i(pairs%count) = a
-                pairs%j(pairs%count) = b
-              else
-                if (fixed == size(fixed_i)) call grow_fixed()
-                fixed = fixed + 1
-                fixed_i(fixed) = min(a, b)
-                fixed_j(fixed) = max(a, b)
-              end if
-            end do
+            last = pairs%cell_start(other + 1) - 1
+            if (last < first) cycle
+            if (pairs%count + (last - first + 1) > size(pairs%i)) &
+              call grow(pairs, 2 * size(pairs%i) + (last - first + 1))
+            if (fixed + (last - first + 1) > size(fixed_i)) call grow_fixed(last - first + 1)
+            call append_partners(pairs%cell_order(pa), pairs%x_sorted(pa), &
+                                 pairs%y_sorted(pa), pairs%support_sorted(pa), &
+                                 pairs%cell_order(first:last), pairs%x_sorted(first:last), &
+                                 pairs%y_sorted(first:last), pairs%support_sorted(first:last), &
+                                 skin, mobile, pairs%i, pairs%j, pairs%count, fixed_i, &
+                                 fixed_j, fixed)
           end do
         end do
       end do
@@ -167,12 +158,14 @@ contains
 
   contains
 
-    subroutine grow_fixed()
+    !> Room for `more` pairs after the `fixed` kept.
+    subroutine grow_fixed(more)
+      integer, intent(in) :: more
       integer, allocatable :: wider(:)
-      allocate (wider(2 * size(fixed_i)))
+      allocate (wider(2 * size(fixed_i) + more))
       wider(1:fixed) = fixed_i(1:fixed)
       call move_alloc(wider, fixed_i)
-      allocate (wider(2 * size(fixed_j)))
+      allocate (wider(size(fixed_i)))
       wider(1:fixed) = fixed_j(1:fixed)
       call move_alloc(wider, fixed_j)
     end subroutine grow_fixed
@@ -258,6 +251,69 @@ contains
     pairs%cell_start(1:cells) = pairs%cell_start(2:cells + 1)
     pairs%cell_start(cells + 1) = n + 1
   end subroutine bin_particles
+
+  !> Append particle a's partners among the candidates `order` (their positions and
+  !> supports in xs, ys, ss) to the pairs of two moving particles (i, j, count) or, when
+  !> one of the two is fixed, to (fixed_i, fixed_j, fixed) with the fixed one second.
+  !> Both lists must have room for every candidate. Particle a goes first in its pairs,
+  !> so each particle's pairs stand together and the equations can sum them in registers.
+  pure subroutine append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, mobile, &
+                                  i, j, count, fixed_i, fixed_j, fixed)
+    integer, intent(in) :: a, order(:), mobile
+    real(dp), intent(in) :: xa, ya, support_a, xs(:), ys(:), ss(:), skin
+    integer, intent(inout) :: i(:), j(:), count, fixed_i(:), fixed_j(:), fixed
+    integer :: k, b, keep, b_fixed
+    real(dp) :: dx, dy, reach
+
+    if (a > mobile) then
+      ! A fixed particle pairs with moving ones only, and most of its candidates are
+      ! fixed too: skip those before any arithmetic.
+      do k = 1, size(order)
+        b = order(k)
+        if (b > mobile) cycle
+        dx = xa - xs(k)
+        dy = ya - ys(k)
+        reach = 0.5_dp * (support_a + ss(k)) + skin
+        if (dx * dx + dy * dy >= reach * reach) cycle
+        fixed = fixed + 1
+        fixed_i(fixed) = b
+        fixed_j(fixed) = a
+      end do
+      return
+    end if
+    ! A moving particle, without branches: each candidate is written and the counts
+    ! advance only for partners (about a third of the candidates are, so a branch would
+    ! be mispredicted often).
+    do k = 1, size(order)
+      b = order(k)
+      dx = xa - xs(k)
+      dy = ya - ys(k)
+      reach = 0.5_dp * (support_a + ss(k)) + skin
+      keep = merge(1, 0, dx * dx + dy * dy < reach * reach)
+      b_fixed = merge(1, 0, b > mobile)
+      i(count + 1) = a
+      j(count + 1) = b
+      count = count + keep * (1 - b_fixed)
+      fixed_i(fixed + 1) = a
+      fixed_j(fixed + 1) = b
+      fixed = fixed + keep * b_fixed
+    end do
+  end subroutine append_partners
+
+  !> Positions and supports in cell order: x_sorted(p) = x(cell_order(p)).
+  subroutine sort_by_cell(x, y, support, pairs)
+    real(dp), intent(in) :: x(:), y(:), support(:)
+    type(pair_list), intent(inout) :: pairs
+    if (allocated(pairs%x_sorted)) then
+      if (size(pairs%x_sorted) /= size(x)) &
+        deallocate (pairs%x_sorted, pairs%y_sorted, pairs%support_sorted)
+    end if
+    if (.not. allocated(pairs%x_sorted)) &
+      allocate (pairs%x_sorted(size(x)), pairs%y_sorted(size(x)), pairs%support_sorted(size(x)))
+    pairs%x_sorted = x(pairs%cell_order)
+    pairs%y_sorted = y(pairs%cell_order)
+    pairs%support_sorted = support(pairs%cell_order)
+  end subroutine sort_by_cell
 
   subroutine grow(pairs, capacity)
     type(pair_list), intent(inout) :: pairs
