@@ -6,6 +6,16 @@ project('pyslick', 'fortran', 'c',
 
 fortran_flags = ['-fimplicit-none']
 add_project_arguments(fortran_flags, language: 'fortran')
+# -Dnative=true: AVX2 and FMA where the processor has them. Off by default, so that a
+# build can be copied to any x86-64 machine and gives the numbers of the docs.
+if get_option('native')
+  foreach language : ['fortran', 'c']
+    if not meson.get_compiler(language).has_argument('-march=native')
+      error('-Dnative=true: the ' + language + ' compiler does not take -march=native')
+    endif
+    add_project_arguments('-march=native', language: language)
+  endforeach
+endif
 
 # The solver: one static library, linked into the executable and the Python extension.
 solver_sources = files(

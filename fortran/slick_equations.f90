@@ -412,28 +412,27 @@ contains
     end do
   end subroutine pair_sums
 
-  !> Zero the sums and compute once per particle what every pair of it would otherwise
-  !> recompute: P/rho^2, the volume m/rho and the kinematic viscosity.
+  !> Compute once per particle what every pair of it would otherwise recompute: P/rho^2,
+  !> the volume m/rho and the kinematic viscosity. (The sums need no zeroing: add_chunks
+  !> writes them whole.)
   subroutine start_rates(model, particles, rates)
     type(sph_model), intent(in) :: model
     type(particle_set), intent(in) :: particles
     type(rate_set), intent(inout) :: rates
-    integer :: n
+    integer :: n, a
     n = particles%count
     if (size(rates%volume) /= n) then
       deallocate (rates%volume, rates%pressure_over_rho2, rates%kinematic_viscosity)
       allocate (rates%volume(n), rates%pressure_over_rho2(n), rates%kinematic_viscosity(n))
     end if
-    rates%density = 0.0_dp
-    rates%ax = 0.0_dp
-    rates%ay = 0.0_dp
-    rates%pressure_x = 0.0_dp
-    rates%pressure_y = 0.0_dp
-    rates%moment_x = 0.0_dp
-    rates%moment_y = 0.0_dp
-    rates%volume = particles%mass / particles%density
-    rates%pressure_over_rho2 = particles%pressure / particles%density**2
-    rates%kinematic_viscosity = model%dynamic_viscosity / particles%density
+    ! Threaded for the reason equation_of_state is.
+    !$omp parallel do schedule(static)
+    do a = 1, n
+      rates%volume(a) = particles%mass(a) / particles%density(a)
+      rates%pressure_over_rho2(a) = particles%pressure(a) / particles%density(a)**2
+      rates%kinematic_viscosity(a) = model%dynamic_viscosity / particles%density(a)
+    end do
+    !$omp end parallel do
   end subroutine start_rates
 
 end module slick_equations

@@ -6,6 +6,8 @@
 #
 # The virtual environment lives outside the source tree (meson refuses numpy headers
 # that sit inside it): $PYSLICK_VENV, by default ~/.venvs/pyslick.
+# PYSLICK_NATIVE=1 compiles for this machine's processor (meson option native; about
+# 9 % faster here, docs/performance.md); the default build runs on any x86-64.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -32,7 +34,9 @@ echo "setup: installing Python packages"
 python -m pip install -q --disable-pip-version-check -r requirements-dev.txt
 
 echo "setup: building slick_sph and the pyslick extension into ./build"
+native=false
+[ "${PYSLICK_NATIVE:-0}" = "1" ] && native=true
 python -m pip install -q --disable-pip-version-check --no-build-isolation \
-  -Cbuild-dir=build -e .
+  -Cbuild-dir=build -Csetup-args=-Dnative=$native -e .
 test -x build/slick_sph
 echo "setup: done (activate with: source $venv/bin/activate)"
