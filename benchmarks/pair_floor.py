@@ -156,7 +156,8 @@ def report(results: dict) -> str:
         lines.append(f"The solver itself runs cr092 in {solver:.2f} s on one thread "
                      f"(docs/benchmarks.md): {per_pair:.1f} ns per pair and step in the same "
                      "unit, with its list building, O(N) work and output included; its pair "
-                     "passes alone take about 80 % of that (docs/performance.md). The skin "
+                     "passes alone take about three quarters of that (docs/performance.md). "
+                     "The skin "
                      f"adds {extra:.0f} % more pairs to the list.")
     double = min(s for (build, skin, name), s in seconds.items()
                  if name == "all_full" and "single" not in build)
