@@ -324,6 +324,9 @@ def report(results, finest):
         key = "skip-" + label.replace(" ", "_").replace("(", "").replace(")", "") + "@1"
         return f"{100 * (1 - results[key]['loop_time'] / base['loop_time']):.0f} % of the time"
 
+    water = results["skip-static_water@1"]["loop_time"] / base["loop_time"]
+    water_cost = f"{100 * (water - 1):.0f} %"
+
     lines += ["## Reading these numbers", "",
               "- D(t_f) is the extreme of the particle cloud: a few particles thrown ahead set "
               "it, which makes it a noisy functional; the span of the bulk of the slick (D90 "
@@ -337,8 +340,8 @@ def report(results, finest):
               "at steps 728 and 1744); every 10 steps runs and saves "
               f"{saving('CSPM density every 10 steps')}.",
               "- The laminar viscosity term (Reynolds number of order 1e5) changes D(t_f) by "
-              "millimetres and costs little; still water particles cost half as much again and "
-              "change D(t_f) by decimetres, so they are no detail.",
+              "millimetres and costs little; still water particles cost "
+              f"{water_cost} more time and change D(t_f) by decimetres, so they are no detail.",
               "- The neighbour list kept with a skin of 0.1 of the support is cheaper than "
               "rebuilding it every step; the differences in D are round-off amplified by "
               "thousands of steps of particle motion.", "",
@@ -353,8 +356,8 @@ def report(results, finest):
               f"saves {saving('CSPM density every 10 steps')} but shifts D(t_f) by centimetres, "
               "every 30 steps does not run to t_f.",
               "- `laminar_viscosity = .false.` is safe for this scene (millimetres) but saves "
-              "nothing measurable; `water = 'static'` changes the answer and costs 50 %: "
-              "choose it for the physics, not for speed.", ""]
+              f"nothing measurable; `water = 'static'` changes the answer and costs {water_cost} "
+              "more: choose it for the physics, not for speed.", ""]
     (DOCS / "benchmarks.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {DOCS / 'benchmarks.md'}")
 
