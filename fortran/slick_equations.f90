@@ -414,15 +414,17 @@ contains
 
   !> Compute once per particle what every pair of it would otherwise recompute: P/rho^2,
   !> the volume m/rho and the kinematic viscosity. (The sums need no zeroing: add_chunks
-  !> writes them whole.)
+  !> writes them whole.) Fixed particles keep their density, so theirs are computed when
+  !> the arrays are made and not again: with still water they are most of the particles.
   subroutine start_rates(model, particles, rates)
     type(sph_model), intent(in) :: model
     type(particle_set), intent(in) :: particles
     type(rate_set), intent(inout) :: rates
     integer :: n, a
-    n = particles%count
-    if (size(rates%volume) /= n) then
+    n = particles%mobile
+    if (size(rates%volume) /= particles%count) then
       deallocate (rates%volume, rates%pressure_over_rho2, rates%kinematic_viscosity)
+      n = particles%count
       allocate (rates%volume(n), rates%pressure_over_rho2(n), rates%kinematic_viscosity(n))
     end if
     ! Threaded for the reason equation_of_state is.
