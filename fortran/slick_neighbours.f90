@@ -40,7 +40,7 @@ module slick_neighbours
     real(dp) :: support_built = 0.0_dp
     real(dp) :: skin = 0.0_dp
     ! Cell list work space, kept between builds so the step loop does not allocate.
-    integer, allocatable :: cell_start(:), cell_order(:), cell_of(:)
+    integer, allocatable :: cell_start(:), cell_order(:), cell_of(:), moving_end(:)
     ! Positions and supports in cell order, so the search reads its candidates in sequence.
     real(dp), allocatable :: x_sorted(:), y_sorted(:), support_sorted(:)
   end type pair_list
@@ -80,7 +80,7 @@ contains
     integer, intent(in) :: mobile
     type(pair_list), intent(inout) :: pairs
     real(dp) :: cell_size, x_min, y_min, span_x, span_y
-    integer :: n, nx, ny, cell, cx, cy, s, pa, other, first, last, ox, oy, fixed
+    integer :: n, nx, ny, cell, cx, cy, s, pa, other, ox, oy, fixed
     integer, allocatable :: fixed_i(:), fixed_j(:)
 
     n = size(x)
@@ -114,37 +114,38 @@ contains
     end do
     nx = int(span_x / cell_size) + 1
     ny = int(span_y / cell_size) + 1
-    call bin_particles(x, y, x_min, y_min, cell_size, nx, ny, pairs)
-
+    call bin_particles(x, y, x_min, y_min, cell_size, nx, ny, mobile, pairs)
     call sort_by_cell(x, y, support, pairs)
+
+    ! Only moving particles search: a fixed one has no pairs of its own kind, and with
+    ! still water most particles are fixed. In each cell the moving particles come first
+    ! (they have the lower indices), up to moving_end.
     do cy = 1, ny
       do cx = 1, nx
         cell = cx + (cy - 1) * nx
-        do pa = pairs%cell_start(cell), pairs%cell_start(cell + 1) - 1
-          ! Partners in the same cell come after a in the cell's order (s = 0), then the
-          ! four cells of the half stencil.
+        do pa = pairs%cell_start(cell), pairs%moving_end(cell)
+          ! Moving partners: later in a's own cell's order (s = 0), then in the four cells
+          ! of the half stencil, so that each pair is found once.
           do s = 0, 4
             if (s == 0) then
-              other = cell
-              first = pa + 1
+              call add_partners(pa, pa + 1, pairs%moving_end(cell), to_fixed=.false.)
             else
               ox = cx + half_stencil(1, s)
               oy = cy + half_stencil(2, s)
               if (ox < 1 .or. ox > nx .or. oy > ny) cycle
               other = ox + (oy - 1) * nx
-              first = pairs%cell_start(other)
+              call add_partners(pa, pairs%cell_start(other), pairs%moving_end(other), &
+                                to_fixed=.false.)
             end if
-            last = pairs%cell_start(other + 1) - 1
-            if (last < first) cycle
-            if (pairs%count + (last - first + 1) > size(pairs%i)) &
-              call grow(pairs, 2 * size(pairs%i) + (last - first + 1))
-            if (fixed + (last - first + 1) > size(fixed_i)) call grow_fixed(last - first + 1)
-            call append_partners(pairs%cell_order(pa), pairs%x_sorted(pa), &
-                                 pairs%y_sorted(pa), pairs%support_sorted(pa), &
-                                 pairs%cell_order(first:last), pairs%x_sorted(first:last), &
-                                 pairs%y_sorted(first:last), pairs%support_sorted(first:last), &
-                                 skin, mobile, pairs%i, pairs%j, pairs%count, fixed_i, &
-                                 fixed_j, fixed)
+          end do
+          ! Fixed partners in all nine cells around, since fixed particles do not search.
+          if (mobile == n) cycle
+          do oy = max(cy - 1, 1), min(cy + 1, ny)
+            do ox = max(cx - 1, 1), min(cx + 1, nx)
+              other = ox + (oy - 1) * nx
+              call add_partners(pa, pairs%moving_end(other) + 1, &
+                                pairs%cell_start(other + 1) - 1, to_fixed=.true.)
+            end do
           end do
         end do
       end do
@@ -157,6 +158,30 @@ contains
     call find_groups(pairs)
 
   contains
+
+    !> Particle cell_order(pa)'s partners among the candidates first..last (in cell
+    !> order), appended to the moving list or to the list with a fixed partner.
+    subroutine add_partners(pa, first, last, to_fixed)
+      integer, intent(in) :: pa, first, last
+      logical, intent(in) :: to_fixed
+      integer :: more
+      more = last - first + 1
+      if (more <= 0) return
+      associate (a => pairs%cell_order(pa), xa => pairs%x_sorted(pa), &
+                 ya => pairs%y_sorted(pa), support_a => pairs%support_sorted(pa), &
+                 order => pairs%cell_order(first:last), xs => pairs%x_sorted(first:last), &
+                 ys => pairs%y_sorted(first:last), ss => pairs%support_sorted(first:last))
+        if (to_fixed) then
+          if (fixed + more > size(fixed_i)) call grow_fixed(more)
+          call append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, fixed_i, &
+                               fixed_j, fixed)
+        else
+          if (pairs%count + more > size(pairs%i)) call grow(pairs, 2 * size(pairs%i) + more)
+          call append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, pairs%i, &
+                               pairs%j, pairs%count)
+        end if
+      end associate
+    end subroutine add_partners
 
     !> Room for `more` pairs after the `fixed` kept.
     subroutine grow_fixed(more)
@@ -212,10 +237,11 @@ contains
   end subroutine find_groups
 
   !> Counting sort of the particles by cell: cell c holds
-  !> cell_order(cell_start(c) : cell_start(c+1) - 1).
-  subroutine bin_particles(x, y, x_min, y_min, cell_size, nx, ny, pairs)
+  !> cell_order(cell_start(c) : cell_start(c+1) - 1), in increasing index, so its moving
+  !> particles (1..mobile) first, up to moving_end(c).
+  subroutine bin_particles(x, y, x_min, y_min, cell_size, nx, ny, mobile, pairs)
     real(dp), intent(in) :: x(:), y(:), x_min, y_min, cell_size
-    integer, intent(in) :: nx, ny
+    integer, intent(in) :: nx, ny, mobile
     type(pair_list), intent(inout) :: pairs
     integer :: n, k, cell, cells
 
@@ -225,17 +251,23 @@ contains
       if (size(pairs%cell_start) < cells + 1) deallocate (pairs%cell_start)
     end if
     if (.not. allocated(pairs%cell_start)) allocate (pairs%cell_start(cells + 1))
+    if (allocated(pairs%moving_end)) then
+      if (size(pairs%moving_end) < cells) deallocate (pairs%moving_end)
+    end if
+    if (.not. allocated(pairs%moving_end)) allocate (pairs%moving_end(cells))
     if (allocated(pairs%cell_of)) then
       if (size(pairs%cell_of) /= n) deallocate (pairs%cell_of, pairs%cell_order)
     end if
     if (.not. allocated(pairs%cell_of)) allocate (pairs%cell_of(n), pairs%cell_order(n))
 
     pairs%cell_start(1:cells + 1) = 0
+    pairs%moving_end(1:cells) = 0
     do k = 1, n
       cell = min(int((x(k) - x_min) / cell_size), nx - 1) + 1 &
              + min(int((y(k) - y_min) / cell_size), ny - 1) * nx
       pairs%cell_of(k) = cell
       pairs%cell_start(cell + 1) = pairs%cell_start(cell + 1) + 1
+      if (k <= mobile) pairs%moving_end(cell) = pairs%moving_end(cell) + 1
     end do
     pairs%cell_start(1) = 1
     do cell = 1, cells
@@ -250,53 +282,31 @@ contains
     ! cell_start(c+1) now points at the first particle of c; shift back by one cell.
     pairs%cell_start(1:cells) = pairs%cell_start(2:cells + 1)
     pairs%cell_start(cells + 1) = n + 1
+    ! moving_end held the count of moving particles of each cell.
+    pairs%moving_end(1:cells) = pairs%cell_start(1:cells) + pairs%moving_end(1:cells) - 1
   end subroutine bin_particles
 
-  !> Append particle a's partners among the candidates `order` (their positions and
-  !> supports in xs, ys, ss) to the pairs of two moving particles (i, j, count) or, when
-  !> one of the two is fixed, to (fixed_i, fixed_j, fixed) with the fixed one second.
-  !> Both lists must have room for every candidate. Particle a goes first in its pairs,
-  !> so each particle's pairs stand together and the equations can sum them in registers.
-  pure subroutine append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, mobile, &
-                                  i, j, count, fixed_i, fixed_j, fixed)
-    integer, intent(in) :: a, order(:), mobile
+  !> Append (a, b) to (first, second) for each candidate b of `order` (positions and
+  !> supports in xs, ys, ss) closer to a than their mean support plus the skin; `count`
+  !> pairs are kept, and the arrays must have room for every candidate. Particle a goes
+  !> first in its pairs, so each particle's pairs stand together and the equations can
+  !> sum them in registers. Without branches: each candidate is written and the count
+  !> moves on only for partners (about a third of the candidates are, so a branch would
+  !> be mispredicted often).
+  pure subroutine append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, first, &
+                                  second, count)
+    integer, intent(in) :: a, order(:)
     real(dp), intent(in) :: xa, ya, support_a, xs(:), ys(:), ss(:), skin
-    integer, intent(inout) :: i(:), j(:), count, fixed_i(:), fixed_j(:), fixed
-    integer :: k, b, keep, b_fixed
+    integer, intent(inout) :: first(:), second(:), count
+    integer :: k
     real(dp) :: dx, dy, reach
-
-    if (a > mobile) then
-      ! A fixed particle pairs with moving ones only, and most of its candidates are
-      ! fixed too: skip those before any arithmetic.
-      do k = 1, size(order)
-        b = order(k)
-        if (b > mobile) cycle
-        dx = xa - xs(k)
-        dy = ya - ys(k)
-        reach = 0.5_dp * (support_a + ss(k)) + skin
-        if (dx * dx + dy * dy >= reach * reach) cycle
-        fixed = fixed + 1
-        fixed_i(fixed) = b
-        fixed_j(fixed) = a
-      end do
-      return
-    end if
-    ! A moving particle, without branches: each candidate is written and the counts
-    ! advance only for partners (about a third of the candidates are, so a branch would
-    ! be mispredicted often).
     do k = 1, size(order)
-      b = order(k)
       dx = xa - xs(k)
       dy = ya - ys(k)
       reach = 0.5_dp * (support_a + ss(k)) + skin
-      keep = merge(1, 0, dx * dx + dy * dy < reach * reach)
-      b_fixed = merge(1, 0, b > mobile)
-      i(count + 1) = a
-      j(count + 1) = b
-      count = count + keep * (1 - b_fixed)
-      fixed_i(fixed + 1) = a
-      fixed_j(fixed + 1) = b
-      fixed = fixed + keep * b_fixed
+      first(count + 1) = a
+      second(count + 1) = order(k)
+      count = count + merge(1, 0, dx * dx + dy * dy < reach * reach)
     end do
   end subroutine append_partners
 
