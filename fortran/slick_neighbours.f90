@@ -2,9 +2,11 @@
 !>
 !> Particles are binned into square cells no smaller than the largest kernel support plus
 !> a skin, so every partner of a particle lies in its own cell or one of the eight around
-!> it. Each cell is paired with itself and with four of its neighbours (east, north-west,
-!> north, north-east), which visits every pair exactly once; the pair sums of the
-!> equations are then accumulated on both particles at once. Cost and memory are O(N).
+!> it. Only moving particles search: for moving partners a cell is paired with itself and
+!> with four of its neighbours (east, north-west, north, north-east), which visits every
+!> pair exactly once, and for fixed partners with all nine cells around (fixed particles
+!> never search, so each such pair is still found once). The pair sums of the equations
+!> are then accumulated on both particles at once. Cost and memory are O(N).
 !>
 !> The list holds every pair closer than their support plus the skin. It stays complete
 !> while no two particles have closed that margin: refresh_pairs rebuilds it only when
