@@ -16,6 +16,11 @@ def cell_list_pairs(api, x, y, support, mobile=None):
     assert np.all(first <= mobile)
     with_fixed = second > mobile
     assert not np.any(with_fixed[:-1] & ~with_fixed[1:])
+    # Within each part, a particle's pairs stand together (the equations sum them in
+    # registers): its index starts one run of `first` only.
+    for part in (first[~with_fixed], first[with_fixed]):
+        starts = part[np.r_[True, part[1:] != part[:-1]]] if part.size else part
+        assert len(starts) == len(set(starts.tolist())), "a particle's pairs are split"
     pairs = set(zip(np.minimum(first, second).tolist(), np.maximum(first, second).tolist()))
     assert len(pairs) == count, "a pair was listed twice"
     return pairs
