@@ -352,8 +352,10 @@ contains
       sum_mx = 0.0_dp
       sum_my = 0.0_dp
       do k = group_start(g), group_start(g + 1) - 1
-        b = j(k)
         f = gradient(k)
+        ! A pair in the skin of the list, beyond the support, adds exactly nothing.
+        if (f == 0.0_dp) cycle
+        b = j(k)
         grad_x = dx(k) * f
         grad_y = dy(k) * f
         dvx = vx(a) - vx(b)
