@@ -7,7 +7,7 @@
 # The virtual environment lives outside the source tree (meson refuses numpy headers
 # that sit inside it): $PYSLICK_VENV, by default ~/.venvs/pyslick.
 # PYSLICK_NATIVE=1 compiles for this machine's processor (meson option native; about
-# 9 % faster here, docs/performance.md); the default build runs on any x86-64.
+# 5 % faster here, docs/performance.md); the default build runs on any x86-64.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
