@@ -32,6 +32,8 @@ DOC = ROOT.parent / "docs" / "pair_floor.md"
 BUILD = ROOT.parent / "build"
 # The paper's run: 2,500 particles for t_f = 0.8244 s at dt = 1.41e-4 s.
 CR092_STEPS = 5847
+# Issue 4's target for that run on one thread, in s.
+TARGET_S = 1.0
 # Lists without a skin (only the pairs inside the support) and with the solver's default.
 SKINS = (0.0, 0.1)
 # build: (gfortran flags, single precision?). Single precision rebuilds the loops with
@@ -110,7 +112,19 @@ def solver_loop_time() -> float | None:
     return statistics.median(record["loop_times"]) if record else None
 
 
+def processor() -> str:
+    """The processor's model name, as the kernel reports it."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "this processor"
+
+
 def report(results: dict) -> str:
+    """docs/pair_floor.md from the stored measurements."""
     lines = [
         "# The floor under the pair loops",
         "",
@@ -142,7 +156,7 @@ def report(results: dict) -> str:
                           else "exact")
                 lines.append(f"| {build} | {listed} | `{name}` | "
                              f"{record['ns_per_pair']:.1f} | {cost:.2f} |")
-    base_build, base = next(iter(results["builds"].items()))
+    base = next(iter(results["builds"].values()))
     inside = base["0.0"]["solver"]["inside"]
     lines += ["", f"Pairs inside the support: {inside}."]
     for skin, label in (("0.1", "the solver's own list (skin 0.1)"), ("0.0", "an exact list")):
@@ -157,25 +171,24 @@ def report(results: dict) -> str:
                      f"(docs/benchmarks.md): {per_pair:.1f} ns per pair and step in the same "
                      "unit, with its list building, O(N) work and output included; its pair "
                      "passes alone take about three quarters of that (docs/performance.md). "
-                     "The skin "
-                     f"adds {extra:.0f} % more pairs to the list.")
+                     f"The skin adds {extra:.0f} % more pairs to the list.")
     double = min(s for (build, skin, name), s in seconds.items()
                  if name == "all_full" and "single" not in build)
     single = min((s for (build, skin, name), s in seconds.items()
                   if name == "all_full" and "single" in build), default=None)
     plain = min(s for (build, skin, name), s in seconds.items()
                 if name == "plain_half" and "single" not in build)
+    verdict = ("lies below what this hardware allows" if double > TARGET_S
+               else "is within reach of these loops")
     lines += [
         "",
-        "Issue 4 asked for cr092 in 1.0 s on one thread with all the physics the case "
-        f"enables. The fastest form of those pair loops needs {double:.1f} s for its pair work "
-        "alone in double precision"
-        + (f" and still {single:.1f} s in single precision" if single else "")
-        + f"; even the plain loop of pressure, viscosity and continuity needs {plain:.1f} s in "
-        "double precision. "
-        "On this machine (AMD EPYC of 2017: 128-bit floating-point units, so AVX2 runs at "
-        "half width, no AVX-512) the target lies below what the hardware allows. See "
-        "docs/performance.md for what follows from it.",
+        f"Issue 4 asked for cr092 in {TARGET_S:.1f} s on one thread with all the physics the "
+        f"case enables. The fastest form of those pair loops needs {double:.1f} s for its "
+        "pair work alone in double precision"
+        + (f" and {single:.1f} s in single precision" if single else "")
+        + f"; the plain loop of pressure, viscosity and continuity needs {plain:.1f} s in "
+        f"double precision. On this machine ({processor()}) the target {verdict}; "
+        "docs/performance.md says why and what follows from it.",
         "",
     ]
     return "\n".join(lines)
