@@ -15,9 +15,17 @@
 !> exactly zero (W = 0 there).
 module slick_neighbours
   use slick_kinds, only: dp
+  !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
   public :: pair_list, restore_pairs, find_pairs, refresh_pairs
+
+  !> The pairs one thread finds in its band of cell rows: (first, second) of two moving
+  !> particles, and (fixed_first, fixed_second) with a fixed partner.
+  type :: band_pairs
+    integer :: count = 0, fixed = 0
+    integer, allocatable :: first(:), second(:), fixed_first(:), fixed_second(:)
+  end type band_pairs
 
   !> Pairs (i, j), each listed once, at most one of them fixed (then j); the pairs of two
   !> moving particles come first (1..moving), grouped by i, those with a fixed partner
@@ -45,6 +53,7 @@ module slick_neighbours
     integer, allocatable :: cell_start(:), cell_order(:), cell_of(:), moving_end(:)
     ! Positions and supports in cell order, so the search reads its candidates in sequence.
     real(dp), allocatable :: x_sorted(:), y_sorted(:), support_sorted(:)
+    type(band_pairs), allocatable :: bands(:)   !< the threads' shares of the search
   end type pair_list
 
   ! Offsets of the four neighbour cells that, with the cell itself, cover each pair once.
@@ -82,8 +91,8 @@ contains
     integer, intent(in) :: mobile
     type(pair_list), intent(inout) :: pairs
     real(dp) :: cell_size, x_min, y_min, span_x, span_y
-    integer :: n, nx, ny, cell, cx, cy, s, pa, other, ox, oy, fixed
-    integer, allocatable :: fixed_i(:), fixed_j(:)
+    integer :: n, nx, ny, band, bands, first_row, last_row, moving, fixed
+    integer, allocatable :: row_end(:)
 
     n = size(x)
     pairs%count = 0
@@ -99,8 +108,6 @@ contains
     pairs%y_built = y
     pairs%support_built = maxval(support)
     if (n < 2) return
-    fixed = 0
-    allocate (fixed_i(max(16, n - mobile)), fixed_j(max(16, n - mobile)))
 
     cell_size = maxval(support) + skin
     x_min = minval(x)
@@ -119,45 +126,138 @@ contains
     call bin_particles(x, y, x_min, y_min, cell_size, nx, ny, mobile, pairs)
     call sort_by_cell(x, y, support, pairs)
 
-    ! Only moving particles search: a fixed one has no pairs of its own kind, and with
-    ! still water most particles are fixed. In each cell the moving particles come first
-    ! (they have the lower indices), up to moving_end.
+    ! Threads search bands of cell rows with about equal numbers of moving particles, each
+    ! into its own lists; joined in band order, the lists are those one thread finds in
+    ! one pass over the rows, whatever the number of threads.
+    bands = 1
+    !$ bands = max(1, min(omp_get_max_threads(), ny))
+    if (allocated(pairs%bands)) then
+      if (size(pairs%bands) /= bands) deallocate (pairs%bands)
+    end if
+    if (.not. allocated(pairs%bands)) allocate (pairs%bands(bands))
+    allocate (row_end(0:bands))
+    call split_rows(pairs%cell_start, pairs%moving_end, nx, ny, row_end)
+    !$omp parallel do schedule(static, 1) private(first_row, last_row)
+    do band = 1, bands
+      first_row = row_end(band - 1) + 1
+      last_row = row_end(band)
+      call search_rows(first_row, last_row, nx, ny, mobile, skin, pairs%cell_start, &
+                       pairs%moving_end, pairs%cell_order, pairs%x_sorted, pairs%y_sorted, &
+                       pairs%support_sorted, pairs%bands(band))
+    end do
+    !$omp end parallel do
+
+    moving = sum(pairs%bands%count)
+    fixed = sum(pairs%bands%fixed)
+    if (moving + fixed > size(pairs%i)) call grow(pairs, moving + fixed)
+    do band = 1, bands
+      call join(pairs%bands(band)%first, pairs%bands(band)%second, pairs%bands(band)%count)
+    end do
+    pairs%moving = pairs%count
+    do band = 1, bands
+      call join(pairs%bands(band)%fixed_first, pairs%bands(band)%fixed_second, &
+                pairs%bands(band)%fixed)
+    end do
+    call find_groups(pairs)
+
+  contains
+
+    !> Append the first `kept` pairs (first, second) of a band to the list.
+    subroutine join(first, second, kept)
+      integer, intent(in) :: first(:), second(:), kept
+      pairs%i(pairs%count + 1:pairs%count + kept) = first(1:kept)
+      pairs%j(pairs%count + 1:pairs%count + kept) = second(1:kept)
+      pairs%count = pairs%count + kept
+    end subroutine join
+
+  end subroutine find_pairs
+
+  !> row_end(b): the last cell row of band b (row_end(0) = 0), cut so that each band holds
+  !> about the same number of moving particles.
+  pure subroutine split_rows(cell_start, moving_end, nx, ny, row_end)
+    integer, intent(in) :: cell_start(:), moving_end(:), nx, ny
+    integer, intent(out) :: row_end(0:)
+    integer :: bands, band, cy, total, seen
+    bands = ubound(row_end, 1)
+    total = 0
     do cy = 1, ny
+      total = total + moving_in_row(cy)
+    end do
+    row_end = ny
+    row_end(0) = 0
+    band = 1
+    seen = 0
+    do cy = 1, ny
+      seen = seen + moving_in_row(cy)
+      do while (band < bands .and. seen * int(bands, kind(seen)) >= total * band)
+        row_end(band) = cy
+        band = band + 1
+      end do
+    end do
+    ! A band may be empty (more bands than rows with particles); rows stay in order.
+    do band = 1, bands
+      row_end(band) = max(row_end(band), row_end(band - 1))
+    end do
+
+  contains
+
+    pure integer function moving_in_row(cy)
+      integer, intent(in) :: cy
+      integer :: first_cell
+      first_cell = 1 + (cy - 1) * nx
+      moving_in_row = sum(moving_end(first_cell:first_cell + nx - 1) &
+                          - cell_start(first_cell:first_cell + nx - 1) + 1)
+    end function moving_in_row
+
+  end subroutine split_rows
+
+  !> The pairs of the moving particles in cell rows first_row..last_row, into `found`.
+  !> Only moving particles search: a fixed one has no pairs of its own kind, and with
+  !> still water most particles are fixed. In each cell the moving particles come first
+  !> (they have the lower indices), up to moving_end.
+  subroutine search_rows(first_row, last_row, nx, ny, mobile, skin, cell_start, moving_end, &
+                         cell_order, xs, ys, ss, found)
+    integer, intent(in) :: first_row, last_row, nx, ny, mobile
+    real(dp), intent(in) :: skin
+    integer, intent(in) :: cell_start(:), moving_end(:), cell_order(:)
+    real(dp), intent(in) :: xs(:), ys(:), ss(:)
+    type(band_pairs), intent(inout) :: found
+    integer :: cell, cx, cy, s, pa, other, ox, oy
+
+    found%count = 0
+    found%fixed = 0
+    if (.not. allocated(found%first)) &
+      allocate (found%first(1024), found%second(1024), found%fixed_first(1024), &
+                found%fixed_second(1024))
+    do cy = first_row, last_row
       do cx = 1, nx
         cell = cx + (cy - 1) * nx
-        do pa = pairs%cell_start(cell), pairs%moving_end(cell)
+        do pa = cell_start(cell), moving_end(cell)
           ! Moving partners: later in a's own cell's order (s = 0), then in the four cells
           ! of the half stencil, so that each pair is found once.
           do s = 0, 4
             if (s == 0) then
-              call add_partners(pa, pa + 1, pairs%moving_end(cell), to_fixed=.false.)
+              call add_partners(pa, pa + 1, moving_end(cell), to_fixed=.false.)
             else
               ox = cx + half_stencil(1, s)
               oy = cy + half_stencil(2, s)
               if (ox < 1 .or. ox > nx .or. oy > ny) cycle
               other = ox + (oy - 1) * nx
-              call add_partners(pa, pairs%cell_start(other), pairs%moving_end(other), &
-                                to_fixed=.false.)
+              call add_partners(pa, cell_start(other), moving_end(other), to_fixed=.false.)
             end if
           end do
           ! Fixed partners in all nine cells around, since fixed particles do not search.
-          if (mobile == n) cycle
+          if (mobile == size(cell_order)) cycle
           do oy = max(cy - 1, 1), min(cy + 1, ny)
             do ox = max(cx - 1, 1), min(cx + 1, nx)
               other = ox + (oy - 1) * nx
-              call add_partners(pa, pairs%moving_end(other) + 1, &
-                                pairs%cell_start(other + 1) - 1, to_fixed=.true.)
+              call add_partners(pa, moving_end(other) + 1, cell_start(other + 1) - 1, &
+                                to_fixed=.true.)
             end do
           end do
         end do
       end do
     end do
-    pairs%moving = pairs%count
-    if (pairs%count + fixed > size(pairs%i)) call grow(pairs, pairs%count + fixed)
-    pairs%i(pairs%count + 1:pairs%count + fixed) = fixed_i(1:fixed)
-    pairs%j(pairs%count + 1:pairs%count + fixed) = fixed_j(1:fixed)
-    pairs%count = pairs%count + fixed
-    call find_groups(pairs)
 
   contains
 
@@ -169,35 +269,35 @@ contains
       integer :: more
       more = last - first + 1
       if (more <= 0) return
-      associate (a => pairs%cell_order(pa), xa => pairs%x_sorted(pa), &
-                 ya => pairs%y_sorted(pa), support_a => pairs%support_sorted(pa), &
-                 order => pairs%cell_order(first:last), xs => pairs%x_sorted(first:last), &
-                 ys => pairs%y_sorted(first:last), ss => pairs%support_sorted(first:last))
-        if (to_fixed) then
-          if (fixed + more > size(fixed_i)) call grow_fixed(more)
-          call append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, fixed_i, &
-                               fixed_j, fixed)
-        else
-          if (pairs%count + more > size(pairs%i)) call grow(pairs, 2 * size(pairs%i) + more)
-          call append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, pairs%i, &
-                               pairs%j, pairs%count)
-        end if
-      end associate
+      if (to_fixed) then
+        if (found%fixed + more > size(found%fixed_first)) &
+          call widen(found%fixed_first, found%fixed_second, found%fixed, more)
+        call append_partners(cell_order(pa), xs(pa), ys(pa), ss(pa), cell_order(first:last), &
+                             xs(first:last), ys(first:last), ss(first:last), skin, &
+                             found%fixed_first, found%fixed_second, found%fixed)
+      else
+        if (found%count + more > size(found%first)) &
+          call widen(found%first, found%second, found%count, more)
+        call append_partners(cell_order(pa), xs(pa), ys(pa), ss(pa), cell_order(first:last), &
+                             xs(first:last), ys(first:last), ss(first:last), skin, &
+                             found%first, found%second, found%count)
+      end if
     end subroutine add_partners
 
-    !> Room for `more` pairs after the `fixed` kept.
-    subroutine grow_fixed(more)
-      integer, intent(in) :: more
-      integer, allocatable :: wider(:)
-      allocate (wider(2 * size(fixed_i) + more))
-      wider(1:fixed) = fixed_i(1:fixed)
-      call move_alloc(wider, fixed_i)
-      allocate (wider(size(fixed_i)))
-      wider(1:fixed) = fixed_j(1:fixed)
-      call move_alloc(wider, fixed_j)
-    end subroutine grow_fixed
+  end subroutine search_rows
 
-  end subroutine find_pairs
+  !> Room for `more` pairs after the `kept` of (first, second).
+  pure subroutine widen(first, second, kept, more)
+    integer, allocatable, intent(inout) :: first(:), second(:)
+    integer, intent(in) :: kept, more
+    integer, allocatable :: wider(:)
+    allocate (wider(2 * size(first) + more))
+    wider(1:kept) = first(1:kept)
+    call move_alloc(wider, first)
+    allocate (wider(size(first)))
+    wider(1:kept) = second(1:kept)
+    call move_alloc(wider, second)
+  end subroutine widen
 
   !> Set the list to pairs (i, j), the first `moving` of two moving particles, as a
   !> checkpoint stored them with the positions and support of their build: the next
