@@ -14,7 +14,7 @@
 !> largest support exceeds the skin. Pairs beyond the support cost a little work and add
 !> exactly zero (W = 0 there).
 module slick_neighbours
-  use slick_kinds, only: dp
+  use slick_kinds, only: dp, i8
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
@@ -189,7 +189,8 @@ contains
     seen = 0
     do cy = 1, ny
       seen = seen + moving_in_row(cy)
-      do while (band < bands .and. seen * int(bands, kind(seen)) >= total * band)
+      ! In 8-byte integers: particles times threads may pass 2**31.
+      do while (band < bands .and. int(seen, i8) * bands >= int(total, i8) * band)
         row_end(band) = cy
         band = band + 1
       end do
