@@ -91,8 +91,7 @@ contains
     integer, intent(in) :: mobile
     type(pair_list), intent(inout) :: pairs
     real(dp) :: cell_size, x_min, y_min, span_x, span_y
-    integer :: n, nx, ny, band, bands, first_row, last_row, moving, fixed
-    integer, allocatable :: row_end(:)
+    integer :: n, nx, ny, band, bands, moving, fixed
 
     n = size(x)
     pairs%count = 0
@@ -126,27 +125,10 @@ contains
     call bin_particles(x, y, x_min, y_min, cell_size, nx, ny, mobile, pairs)
     call sort_by_cell(x, y, support, pairs)
 
-    ! Threads search bands of cell rows with about equal numbers of moving particles, each
-    ! into its own lists; joined in band order, the lists are those one thread finds in
-    ! one pass over the rows, whatever the number of threads.
-    bands = 1
-    !$ bands = max(1, min(omp_get_max_threads(), ny))
-    if (allocated(pairs%bands)) then
-      if (size(pairs%bands) /= bands) deallocate (pairs%bands)
-    end if
-    if (.not. allocated(pairs%bands)) allocate (pairs%bands(bands))
-    allocate (row_end(0:bands))
-    call split_rows(pairs%cell_start, pairs%moving_end, nx, ny, row_end)
-    !$omp parallel do schedule(static, 1) private(first_row, last_row)
-    do band = 1, bands
-      first_row = row_end(band - 1) + 1
-      last_row = row_end(band)
-      call search_rows(first_row, last_row, nx, ny, mobile, skin, pairs%cell_start, &
-                       pairs%moving_end, pairs%cell_order, pairs%x_sorted, pairs%y_sorted, &
-                       pairs%support_sorted, pairs%bands(band))
-    end do
-    !$omp end parallel do
-
+    ! Joined in band order, the bands' lists are those one thread finds in one pass over
+    ! the rows, whatever the number of threads.
+    call search_bands(nx, ny, mobile, skin, pairs)
+    bands = size(pairs%bands)
     moving = sum(pairs%bands%count)
     fixed = sum(pairs%bands%fixed)
     if (moving + fixed > size(pairs%i)) call grow(pairs, moving + fixed)
@@ -172,6 +154,33 @@ contains
 
   end subroutine find_pairs
 
+  !> Threads search bands of cell rows with about equal numbers of moving particles, one
+  !> band each, into pairs%bands.
+  subroutine search_bands(nx, ny, mobile, skin, pairs)
+    integer, intent(in) :: nx, ny, mobile
+    real(dp), intent(in) :: skin
+    type(pair_list), intent(inout) :: pairs
+    integer :: bands
+    bands = 1
+    !$ bands = max(1, min(omp_get_max_threads(), ny))
+    if (allocated(pairs%bands)) then
+      if (size(pairs%bands) /= bands) deallocate (pairs%bands)
+    end if
+    if (.not. allocated(pairs%bands)) allocate (pairs%bands(bands))
+    block
+      integer :: row_end(0:bands), band
+      call split_rows(pairs%cell_start, pairs%moving_end, nx, ny, row_end)
+      !$omp parallel do schedule(static, 1)
+      do band = 1, bands
+        call search_rows(row_end(band - 1) + 1, row_end(band), nx, ny, mobile, skin, &
+                         pairs%cell_start, pairs%moving_end, pairs%cell_order, &
+                         pairs%x_sorted, pairs%y_sorted, pairs%support_sorted, &
+                         pairs%bands(band))
+      end do
+      !$omp end parallel do
+    end block
+  end subroutine search_bands
+
   !> row_end(b): the last cell row of band b (row_end(0) = 0), cut so that each band holds
   !> about the same number of moving particles.
   pure subroutine split_rows(cell_start, moving_end, nx, ny, row_end)
@@ -179,10 +188,7 @@ contains
     integer, intent(out) :: row_end(0:)
     integer :: bands, band, cy, total, seen
     bands = ubound(row_end, 1)
-    total = 0
-    do cy = 1, ny
-      total = total + moving_in_row(cy)
-    end do
+    total = sum(moving_end(1:nx * ny) - cell_start(1:nx * ny) + 1)
     row_end = ny
     row_end(0) = 0
     band = 1
@@ -272,13 +278,14 @@ contains
       if (more <= 0) return
       if (to_fixed) then
         if (found%fixed + more > size(found%fixed_first)) &
-          call widen(found%fixed_first, found%fixed_second, found%fixed, more)
+          call widen(found%fixed_first, found%fixed_second, found%fixed, &
+                     2 * size(found%fixed_first) + more)
         call append_partners(cell_order(pa), xs(pa), ys(pa), ss(pa), cell_order(first:last), &
                              xs(first:last), ys(first:last), ss(first:last), skin, &
                              found%fixed_first, found%fixed_second, found%fixed)
       else
         if (found%count + more > size(found%first)) &
-          call widen(found%first, found%second, found%count, more)
+          call widen(found%first, found%second, found%count, 2 * size(found%first) + more)
         call append_partners(cell_order(pa), xs(pa), ys(pa), ss(pa), cell_order(first:last), &
                              xs(first:last), ys(first:last), ss(first:last), skin, &
                              found%first, found%second, found%count)
@@ -287,16 +294,16 @@ contains
 
   end subroutine search_rows
 
-  !> Room for `more` pairs after the `kept` of (first, second).
-  pure subroutine widen(first, second, kept, more)
+  !> (first, second) reallocated to `capacity`, their first `kept` pairs kept.
+  pure subroutine widen(first, second, kept, capacity)
     integer, allocatable, intent(inout) :: first(:), second(:)
-    integer, intent(in) :: kept, more
+    integer, intent(in) :: kept, capacity
     integer, allocatable :: wider(:)
-    allocate (wider(2 * size(first) + more))
-    wider(1:kept) = first(1:kept)
+    allocate (wider(capacity))
+    if (kept > 0) wider(1:kept) = first(1:kept)
     call move_alloc(wider, first)
-    allocate (wider(size(first)))
-    wider(1:kept) = second(1:kept)
+    allocate (wider(capacity))
+    if (kept > 0) wider(1:kept) = second(1:kept)
     call move_alloc(wider, second)
   end subroutine widen
 
@@ -431,17 +438,8 @@ contains
   subroutine grow(pairs, capacity)
     type(pair_list), intent(inout) :: pairs
     integer, intent(in) :: capacity
-    integer, allocatable :: ii(:), jj(:)
-    integer :: kept
 
-    kept = pairs%count
-    allocate (ii(capacity), jj(capacity))
-    if (kept > 0) then
-      ii(1:kept) = pairs%i(1:kept)
-      jj(1:kept) = pairs%j(1:kept)
-    end if
-    call move_alloc(ii, pairs%i)
-    call move_alloc(jj, pairs%j)
+    call widen(pairs%i, pairs%j, min(pairs%count, capacity), capacity)
     if (allocated(pairs%dx)) deallocate (pairs%dx, pairs%dy, pairs%r, pairs%w, &
                                          pairs%gradient, pairs%h)
     allocate (pairs%dx(capacity), pairs%dy(capacity), pairs%r(capacity), pairs%w(capacity), &
