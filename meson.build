@@ -4,7 +4,11 @@ project('pyslick', 'fortran', 'c',
   meson_version: '>= 1.1',
   default_options: ['buildtype=release', 'warning_level=1', 'fortran_std=f2018'])
 
-fortran_flags = ['-fimplicit-none']
+# Generated modules (fypp) keep their table rows on one line each. The pair loops call
+# one small routine per term (slick_pair_loops); at gfortran's default inlining limit
+# they stay calls, and cr092 runs 1.7 times slower (docs/performance.md).
+fortran_flags = ['-fimplicit-none', '-ffree-line-length-none',
+                 '--param', 'max-inline-insns-auto=150']
 add_project_arguments(fortran_flags, language: 'fortran')
 # -Dnative=true: AVX2 and FMA where the processor has them. Off by default, so that a
 # build can be copied to any x86-64 machine and gives the numbers of the docs.
@@ -17,14 +21,28 @@ if get_option('native')
   endforeach
 endif
 
+# Modules written as fypp templates (fortran/*.fypp): the case table, the precision, the
+# pair loops of each interaction. fypp writes the Fortran into the build directory.
+fypp = find_program('fypp')
+precision = get_option('precision')
+generated = []
+foreach name : ['slick_kinds', 'slick_case', 'slick_pair_loops']
+  generated += custom_target(name,
+    input: 'fortran' / name + '.fypp',
+    output: name + '.f90',
+    command: [fypp, '-F', '-n', '--line-marker-format=gfortran5',
+              '-DPRECISION="' + precision + '"', '@INPUT@', '@OUTPUT@'])
+endforeach
+
 # The solver: one static library, linked into the executable and the Python extension.
-solver_sources = files(
-  'fortran/slick_kinds.f90',
+solver_sources = generated + files(
   'fortran/slick_status.f90',
   'fortran/slick_kernels.f90',
   'fortran/slick_oils.f90',
   'fortran/slick_namelist.f90',
-  'fortran/slick_case.f90',
+  'fortran/slick_fay.f90',
+  'fortran/slick_model.f90',
+  'fortran/slick_phases.f90',
   'fortran/slick_particles.f90',
   'fortran/slick_neighbours.f90',
   'fortran/slick_equations.f90',
@@ -39,6 +57,7 @@ solver_sources = files(
   'fortran/slick_integrator.f90',
   'fortran/slick_simulation.f90',
   'fortran/slick_api.f90',
+  'fortran/slick_probes.f90',
 )
 # OpenMP threads the loops over pairs (OMP_NUM_THREADS); without it the code is serial.
 openmp = dependency('openmp', language: 'fortran', required: false)
@@ -53,19 +72,22 @@ incdir_f2py = run_command(py,
   ['-c', 'import numpy.f2py; print(numpy.f2py.get_include())'],
   check: true).stdout().strip()
 
-api_wrappers = custom_target('slick_api_wrappers',
-  input: 'fortran/slick_api.f90',
-  output: ['_slickmodule.c', '_slick-f2pywrappers2.f90'],
-  command: [py, '-m', 'numpy.f2py', '@INPUT@', '-m', '_slick', '--lower',
-            '--build-dir', '@OUTDIR@'])
-
-py.extension_module('_slick',
-  api_wrappers, incdir_f2py / 'fortranobject.c',
-  include_directories: include_directories(incdir_f2py),
-  link_with: solver,
-  dependencies: [numpy_dep, openmp],
-  install: true,
-  subdir: 'pyslick')
+# Two extensions, each from one thin module: _slick (the package's API) and _probes (the
+# solver's parts, for the tests).
+foreach extension : [['_slick', 'fortran/slick_api.f90'], ['_probes', 'fortran/slick_probes.f90']]
+  wrappers = custom_target(extension[0] + '_wrappers',
+    input: extension[1],
+    output: [extension[0] + 'module.c', extension[0] + '-f2pywrappers2.f90'],
+    command: [py, '-m', 'numpy.f2py', '@INPUT@', '-m', extension[0], '--lower',
+              '--build-dir', '@OUTDIR@'])
+  py.extension_module(extension[0],
+    wrappers, incdir_f2py / 'fortranobject.c',
+    include_directories: include_directories(incdir_f2py),
+    link_with: solver,
+    dependencies: [numpy_dep, openmp],
+    install: true,
+    subdir: 'pyslick')
+endforeach
 
 py.install_sources(
   'pyslick/__init__.py',

@@ -1,313 +1,333 @@
-!> The SPH equations: kernel values on the pairs, CSPM density (Eq. 4), the Tait equation
-!> of state, and the rates of change of density (Eq. 1), velocity (Eq. 2 with the
-!> artificial viscosity of Eq. 6) and smoothing length (Eq. 5).
+!> The driver of the SPH equations: kernel values on the pairs, the CSPM density (Eq. 4),
+!> the Tait equation of state of each phase, and the rates of change of density (Eq. 1),
+!> velocity (Eq. 2 with the artificial viscosity of Eq. 6) and smoothing length (Eq. 5).
 !>
-!> Every sum runs over the pair list once; each pair adds its share to both particles.
-!> Fixed particles (still water) contribute to the moving ones but receive nothing.
+!> The pair terms themselves are in slick_pair_loops; this module chooses their loops
+!> (start_scheme, before the time loop), runs them over the pair blocks, and adds what
+!> is per particle (the CSPM division, gravity, Eq. 5).
+!>
+!> Threads and the order of sums: a pair adds to both its particles, and the particles
+!> of a pair lie in one band of cells or in two neighbouring ones (slick_neighbours).
+!> The even bands run first, in parallel, then the odd bands: no two threads ever add
+!> to one particle at once, and each particle receives its shares in the same order for
+!> any number of threads, so the results agree to the last bit.
 module slick_equations
-  use slick_kinds, only: dp, i8
-  !$ use omp_lib, only: omp_get_num_threads, omp_get_thread_num, omp_get_max_threads
+  use slick_kinds, only: dp, hp, wp, i8, dims
+  !$ use omp_lib, only: omp_get_num_threads, omp_get_thread_num
   use slick_kernels, only: kernel_value, kernel_on_pairs
+  use slick_model, only: sph_model
+  use slick_phases, only: phase_table, interaction_count, interaction_same_fluid, &
+                          partner_receives
   use slick_particles, only: particle_set
-  use slick_neighbours, only: pair_list
+  use slick_neighbours, only: pair_list, pair_block
+  use slick_pair_loops, only: pair_loop_id, run_pair_loop, shepard_sums
   implicit none
   private
-  public :: sph_model, rate_set, allocate_rates, evaluate_kernels, renormalise_density
-  public :: equation_of_state, compute_rates, tait_pressure, tait_sound_speed
-  public :: tait_density
+  public :: rate_set, start_scheme, evaluate_kernels, renormalise_density
+  public :: equation_of_state, compute_rates, tait_pressure, tait_sound_speed, tait_density
+  public :: thread_share
 
-  !> Everything the equations need from the case, resolved once before the time loop.
-  type :: sph_model
-    integer :: kernel = 1
-    integer :: dimensions = 2
-    real(dp) :: rest_density = 850.0_dp       !< kg/m3, rho0 of the Tait EOS
-    real(dp) :: eos_b = 0.85e5_dp             !< Pa
-    real(dp) :: eos_gamma = 7.0_dp
-    real(dp) :: av_alpha = 0.3_dp
-    real(dp) :: av_beta = 0.0_dp
-    real(dp) :: av_epsilon = 0.01_dp
-    real(dp) :: dynamic_viscosity = 0.0_dp    !< Pa s of the moving fluid
-    real(dp) :: gravity = 9.81_dp             !< m/s2, acting in -y
-    real(dp) :: moment_floor = 0.25_dp
-    logical :: cspm_gradient = .true.
-    logical :: laminar_viscosity = .true.
-    logical :: variable_smoothing = .true.
-  end type sph_model
-
-  !> Rates of change of the moving particles.
+  !> Rates of change of the moving particles, the sums they come from, and the
+  !> per-particle values every pair uses.
   type :: rate_set
-    real(dp), allocatable :: density(:)            !< kg/m3/s
-    real(dp), allocatable :: ax(:), ay(:)          !< m/s2
-    real(dp), allocatable :: smoothing_length(:)   !< m/s
-    ! The pressure part of the acceleration and the kernel-gradient first moments that
-    ! the CSPM correction divides it by.
-    real(dp), allocatable :: pressure_x(:), pressure_y(:), moment_x(:), moment_y(:)
+    !> The pair loop of each interaction, chosen by start_scheme.
+    integer :: loop(interaction_count) = 0
+    real(hp), allocatable :: density(:)              !< kg/m3/s
+    real(hp), allocatable :: acceleration(:, :)      !< m/s2
+    real(hp), allocatable :: smoothing_length(:)     !< m/s
+    ! The pressure part of the acceleration, the viscous part, and the kernel-gradient
+    ! first moments that the CSPM correction divides the pressure part by.
+    real(hp), allocatable :: pressure_force(:, :), force(:, :), moment(:, :)
     ! Per-particle values every pair of the particle uses, for all particles (fixed too).
-    real(dp), allocatable :: volume(:), pressure_over_rho2(:), kinematic_viscosity(:)
-    !> Sums per chunk of the pairs (particle, quantity, chunk).
-    real(dp), allocatable :: chunk_sums(:, :, :)
+    real(wp), allocatable :: volume(:), pressure_over_rho2(:), kinematic_viscosity(:)
+    real(wp), allocatable :: viscosity(:)
+    logical :: fixed_ready = .false.             !< the fixed particles' values are set
   end type rate_set
-
-  ! Softening of 1/r^2 in the laminar viscosity term, as a fraction of h_ab^2: the same
-  ! guard against coincident particles as Eq. 6 uses.
-  real(dp), parameter :: viscous_softening = 0.01_dp
-  !> Fewest chunks the pair sums are cut into (see ensure_chunks).
-  integer, parameter :: min_chunks = 2
 
 contains
 
-  subroutine allocate_rates(rates, mobile)
+  !> Choose the pair loops of the model and allocate the rates of `particles`. A term
+  !> the model does not use gets a loop without it.
+  subroutine start_scheme(model, particles, rates)
+    type(sph_model), intent(in) :: model
+    type(particle_set), intent(in) :: particles
     type(rate_set), intent(out) :: rates
-    integer, intent(in) :: mobile
-    allocate (rates%density(mobile), rates%ax(mobile), rates%ay(mobile), &
-              rates%smoothing_length(mobile), rates%pressure_x(mobile), rates%pressure_y(mobile), &
-              rates%moment_x(mobile), rates%moment_y(mobile))
-    allocate (rates%volume(0), rates%pressure_over_rho2(0), rates%kinematic_viscosity(0), &
-              rates%chunk_sums(0, 7, 0))
-  end subroutine allocate_rates
+    integer :: kind, n
+    do kind = 1, interaction_count
+      rates%loop(kind) = pair_loop_id(kind, model%laminar_viscosity, model%cspm_gradient)
+    end do
+    n = particles%moving
+    allocate (rates%density(n), rates%acceleration(n, dims), rates%smoothing_length(n), &
+              rates%pressure_force(n, dims), rates%force(n, dims), rates%moment(n, dims))
+    n = particles%count
+    allocate (rates%volume(n), rates%pressure_over_rho2(n), rates%kinematic_viscosity(n), &
+              rates%viscosity(n))
+    rates%fixed_ready = .false.
+  end subroutine start_scheme
 
   !> Separation, mean smoothing length h_ab = (h_a + h_b)/2, W and (dW/dr)/r of every
   !> pair for the current positions.
-  subroutine evaluate_kernels(model, x, y, h, pairs)
+  subroutine evaluate_kernels(model, pos, h, pairs)
     type(sph_model), intent(in) :: model
-    real(dp), intent(in) :: x(:), y(:), h(:)
+    real(hp), intent(in) :: pos(:, :)
+    real(wp), intent(in) :: h(:)
     type(pair_list), intent(inout) :: pairs
-    integer :: n, lo, hi
-    n = pairs%count
-    ! The loops over pairs work on plain arrays: through the derived type's components
-    ! gfortran must assume each store may change the other components' descriptors, and
-    ! the same loop runs four times slower.
-    ! Each thread takes one contiguous share of the pairs.
-    !$omp parallel private(lo, hi)
-    call thread_share(n, lo, hi)
-    call pair_geometry(pairs%i(lo:hi), pairs%j(lo:hi), x, y, h, pairs%dx(lo:hi), &
-                       pairs%dy(lo:hi), pairs%r(lo:hi), pairs%h(lo:hi))
-    call kernel_on_pairs(model%kernel, model%dimensions, pairs%r(lo:hi), pairs%h(lo:hi), &
-                         pairs%w(lo:hi), pairs%gradient(lo:hi))
-    !$omp end parallel
+    integer :: kind, lo, hi
+    do kind = 1, interaction_count
+      associate (b => pairs%block(kind))
+        if (b%count == 0) cycle
+        ! Each thread takes one contiguous share of the pairs.
+        !$omp parallel private(lo, hi)
+        call thread_share(b%count, lo, hi)
+        call pair_geometry(lo, hi, size(pos, 1), size(b%sep, 1), b%i, b%j, pos, h, b%sep, &
+                           b%r, b%h)
+        call kernel_on_pairs(model%kernel, dims, b%r(lo:hi), b%h(lo:hi), b%w(lo:hi), &
+                             b%gradient(lo:hi))
+        !$omp end parallel
+      end associate
+    end do
   end subroutine evaluate_kernels
 
-  !> Separation and mean smoothing length of pairs (i, j).
-  pure subroutine pair_geometry(i, j, x, y, h, dx, dy, r, h_ab)
-    integer, intent(in) :: i(:), j(:)
-    real(dp), intent(in) :: x(:), y(:), h(:)
-    real(dp), intent(out) :: dx(:), dy(:), r(:), h_ab(:)
-    integer :: k
-    do k = 1, size(i)
-      dx(k) = x(i(k)) - x(j(k))
-      dy(k) = y(i(k)) - y(j(k))
-      r(k) = sqrt(dx(k)**2 + dy(k)**2)
-      h_ab(k) = 0.5_dp * (h(i(k)) + h(j(k)))
+  !> Separation and mean smoothing length of pairs lo..hi of the `rows` pairs (i, j) of
+  !> particles 1..n. Explicit shapes, for the reason of the pair loops
+  !> (slick_pair_loops); whole arrays, since a section would be copied in and out.
+  pure subroutine pair_geometry(lo, hi, n, rows, i, j, pos, h, sep, r, h_ab)
+    integer, intent(in) :: lo, hi, n, rows, i(rows), j(rows)
+    real(hp), intent(in) :: pos(n, dims)
+    real(wp), intent(in) :: h(n)
+    real(wp), intent(inout) :: sep(rows, dims), r(rows), h_ab(rows)
+    integer :: k, d
+    do d = 1, dims
+      do k = lo, hi
+        sep(k, d) = real(pos(i(k), d) - pos(j(k), d), wp)
+      end do
+    end do
+    r(lo:hi) = 0.0_wp
+    do d = 1, dims
+      r(lo:hi) = r(lo:hi) + sep(lo:hi, d)**2
+    end do
+    do k = lo, hi
+      r(k) = sqrt(r(k))
+      h_ab(k) = 0.5_wp * (h(i(k)) + h(j(k)))
     end do
   end subroutine pair_geometry
 
-  !> Eq. 4: rho_a* = sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab over the moving fluid,
-  !> the particle's own term W(0, h_a) included in both sums. Only pairs of two moving
-  !> particles enter: still water is another fluid. The sums use the work space of
-  !> `rates`, cut into chunks as compute_rates does (see ensure_chunks).
+  !> Eq. 4: rho_a* = sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab over the particles of a's
+  !> own fluid, the particle's own term W(0, h_a) included in both sums. Other phases
+  !> do not enter: the density of one fluid is not smoothed into another's.
   subroutine renormalise_density(model, particles, pairs, rates)
     type(sph_model), intent(in) :: model
     type(particle_set), intent(inout) :: particles
     type(pair_list), intent(in) :: pairs
     type(rate_set), intent(inout) :: rates
-    integer :: n, c, first, last, a, chunks
-    real(dp) :: self
+    integer :: n, a, first, last
+    real(wp) :: self
 
-    n = particles%mobile
-    call ensure_chunks(rates, n)
-    chunks = size(rates%chunk_sums, 3)
-    if (size(rates%volume) /= particles%count) call start_rates(model, particles, rates)
-    rates%volume(1:n) = particles%mass(1:n) / particles%density(1:n)
-    !$omp parallel private(c, first, last, a, self)
-    !$omp do schedule(static)
-    do c = 1, chunks
-      first = int(int(pairs%moving, i8) * (c - 1) / chunks) + 1
-      last = int(int(pairs%moving, i8) * c / chunks)
-      rates%chunk_sums(:, 1:2, c) = 0.0_dp
-      call shepard_sums(pairs%i(first:last), pairs%j(first:last), pairs%w(first:last), &
-                        particles%mass(1:n), rates%volume(1:n), rates%chunk_sums(:, 1, c), &
-                        rates%chunk_sums(:, 2, c))
-    end do
-    !$omp end do
-    call thread_share(n, first, last)
-    ! pressure_x and pressure_y hold the two sums here; compute_rates clears them later.
-    call add_chunks(rates%chunk_sums(first:last, 1, :), rates%pressure_x(first:last))
-    call add_chunks(rates%chunk_sums(first:last, 2, :), rates%pressure_y(first:last))
-    do a = first, last
-      self = kernel_value(model%kernel, model%dimensions, 0.0_dp, particles%smoothing_length(a))
-      particles%density(a) = (rates%pressure_x(a) + particles%mass(a) * self) &
-                             / (rates%pressure_y(a) + rates%volume(a) * self)
-    end do
-    !$omp end parallel
-  end subroutine renormalise_density
-
-  !> The per-chunk sums for n moving particles.
-  !> The per-chunk sums for n moving particles. There are max(2, threads) chunks: each
-  !> thread takes whole chunks, and 1 and 2 threads (any counts giving the same number
-  !> of chunks) add the same numbers in the same order, so their results agree to the
-  !> last bit. More chunks would cost memory traffic on every step for nothing here.
-  subroutine ensure_chunks(rates, n)
-    type(rate_set), intent(inout) :: rates
-    integer, intent(in) :: n
-    integer :: chunks
-    chunks = min_chunks
-    !$ chunks = max(min_chunks, omp_get_max_threads())
-    if (size(rates%chunk_sums, 1) /= n .or. size(rates%chunk_sums, 3) /= chunks) then
-      deallocate (rates%chunk_sums)
-      allocate (rates%chunk_sums(n, 7, chunks))
-    end if
-  end subroutine ensure_chunks
-
-  !> Add each pair's m W and V W to both particles' sums (V = m / rho, the volume).
-  pure subroutine shepard_sums(i, j, w, mass, volume, numerator, denominator)
-    integer, intent(in) :: i(:), j(:)
-    real(dp), intent(in) :: w(:), mass(:), volume(:)
-    real(dp), intent(inout) :: numerator(:), denominator(:)
-    integer :: k
-    do k = 1, size(i)
-      numerator(i(k)) = numerator(i(k)) + mass(j(k)) * w(k)
-      numerator(j(k)) = numerator(j(k)) + mass(i(k)) * w(k)
-      denominator(i(k)) = denominator(i(k)) + volume(j(k)) * w(k)
-      denominator(j(k)) = denominator(j(k)) + volume(i(k)) * w(k)
-    end do
-  end subroutine shepard_sums
-
-  !> Tait pressure B ((rho/rho0)**gamma - 1), in Pa.
-  elemental real(dp) function tait_pressure(model, density)
-    type(sph_model), intent(in) :: model
-    real(dp), intent(in) :: density
-    ! A whole gamma (the usual 7) as an integer power: a few multiplications, not pow().
-    if (model%eos_gamma == aint(model%eos_gamma)) then
-      tait_pressure = model%eos_b * ((density / model%rest_density)**nint(model%eos_gamma) &
-                                     - 1.0_dp)
-    else
-      tait_pressure = model%eos_b * ((density / model%rest_density)**model%eos_gamma - 1.0_dp)
-    end if
-  end function tait_pressure
-
-  !> Density at which the Tait pressure equals `pressure`, in kg/m3.
-  elemental real(dp) function tait_density(model, pressure)
-    type(sph_model), intent(in) :: model
-    real(dp), intent(in) :: pressure
-    tait_density = model%rest_density * (1.0_dp + pressure / model%eos_b)**(1.0_dp / model%eos_gamma)
-  end function tait_density
-
-  !> Sound speed sqrt(dP/drho) of the Tait equation, in m/s.
-  elemental real(dp) function tait_sound_speed(model, density)
-    type(sph_model), intent(in) :: model
-    real(dp), intent(in) :: density
-    if (model%eos_gamma == aint(model%eos_gamma)) then
-      tait_sound_speed = sqrt(model%eos_gamma * model%eos_b / model%rest_density &
-                              * (density / model%rest_density)**(nint(model%eos_gamma) - 1))
-    else
-      tait_sound_speed = sqrt(model%eos_gamma * model%eos_b / model%rest_density &
-                              * (density / model%rest_density)**(model%eos_gamma - 1.0_dp))
-    end if
-  end function tait_sound_speed
-
-  subroutine equation_of_state(model, particles)
-    type(sph_model), intent(in) :: model
-    type(particle_set), intent(inout) :: particles
-    integer :: n, a
-    n = particles%mobile
-    ! Threaded although it is O(N): a serial pass here leaves the other thread waiting
-    ! (5 % of a step at 1e5 particles on two threads).
-    !$omp parallel do schedule(static)
-    do a = 1, n
-      particles%pressure(a) = tait_pressure(model, particles%density(a))
-      particles%sound_speed(a) = tait_sound_speed(model, particles%density(a))
-    end do
-    !$omp end parallel do
-  end subroutine equation_of_state
-
-  !> Rates of the moving particles from the current state (pressure and sound speed must
-  !> be up to date). A fixed partner takes the moving particle's pressure in the pair, so
-  !> still water supports the oil like a dummy boundary particle.
-  subroutine compute_rates(model, particles, pairs, rates)
-    type(sph_model), intent(in) :: model
-    type(particle_set), intent(in) :: particles
-    type(pair_list), intent(in) :: pairs
-    type(rate_set), intent(inout) :: rates
-    integer :: n, m, c, first, last, chunks
-
-    n = particles%mobile
-    m = pairs%count
-    call start_rates(model, particles, rates)
-    ! A pair adds to both its particles, and another thread may hold the other one. The
-    ! groups are cut into chunks (ensure_chunks), each summed into its own columns and
-    ! the columns added in chunk order: thread counts with the same chunks then give
-    ! the same sums to the last bit.
-    call ensure_chunks(rates, n)
-    chunks = size(rates%chunk_sums, 3)
-    !$omp parallel private(c, first, last)
-    !$omp do schedule(static)
-    do c = 1, chunks
-      first = int(int(pairs%groups, i8) * (c - 1) / chunks) + 1
-      last = int(int(pairs%groups, i8) * c / chunks)
-      rates%chunk_sums(:, :, c) = 0.0_dp
-      associate (sums => rates%chunk_sums)
-        call sums_of(first, last, sums(:, 1, c), sums(:, 2, c), sums(:, 3, c), sums(:, 4, c), &
-                     sums(:, 5, c), sums(:, 6, c), sums(:, 7, c))
-      end associate
-    end do
-    !$omp end do
-    call thread_share(n, first, last)
-    call add_chunks(rates%chunk_sums(first:last, 1, :), rates%density(first:last))
-    call add_chunks(rates%chunk_sums(first:last, 2, :), rates%pressure_x(first:last))
-    call add_chunks(rates%chunk_sums(first:last, 3, :), rates%pressure_y(first:last))
-    call add_chunks(rates%chunk_sums(first:last, 4, :), rates%ax(first:last))
-    call add_chunks(rates%chunk_sums(first:last, 5, :), rates%ay(first:last))
-    call add_chunks(rates%chunk_sums(first:last, 6, :), rates%moment_x(first:last))
-    call add_chunks(rates%chunk_sums(first:last, 7, :), rates%moment_y(first:last))
-    !$omp end parallel
-
-    associate (rho => particles%density)
-      if (model%cspm_gradient) then
-        rates%ax = rates%ax + rates%pressure_x / max(rates%moment_x, model%moment_floor)
-        rates%ay = rates%ay + rates%pressure_y / max(rates%moment_y, model%moment_floor)
-      else
-        rates%ax = rates%ax + rates%pressure_x
-        rates%ay = rates%ay + rates%pressure_y
-      end if
-      rates%ay = rates%ay - model%gravity
-
-      ! Eq. 5 with n_d = 2: dh/dt = -(1/2) (h/rho) d rho/dt.
-      if (model%variable_smoothing) then
-        rates%smoothing_length = -(particles%smoothing_length(1:n) &
-                                   / (model%dimensions * rho(1:n))) * rates%density
-      else
-        rates%smoothing_length = 0.0_dp
-      end if
+    n = particles%moving
+    ! The numerator and denominator are summed in the density and moment rates, which
+    ! compute_rates clears before it uses them.
+    associate (b => pairs%block(interaction_same_fluid), numerator => rates%density, &
+               denominator => rates%smoothing_length)
+      !$omp parallel private(a, first, last, self)
+      !$omp do schedule(static)
+      do a = 1, n
+        rates%volume(a) = particles%mass(a) / particles%density(a)
+        numerator(a) = 0.0_hp
+        denominator(a) = 0.0_hp
+      end do
+      !$omp end do
+      call by_bands(pairs%bands, b%band_group_start, interaction_same_fluid, sums)
+      call thread_share(n, first, last)
+      do a = first, last
+        self = real(kernel_value(model%kernel, dims, 0.0_dp, &
+                                 real(particles%smoothing_length(a), dp)), wp)
+        particles%density(a) = real((numerator(a) + particles%mass(a) * self) &
+                                    / (denominator(a) + rates%volume(a) * self), wp)
+      end do
+      !$omp end parallel
     end associate
 
   contains
 
-    subroutine sums_of(first_group, last_group, drho, pressure_x, pressure_y, ax, ay, &
-                       moment_x, moment_y)
-      integer, intent(in) :: first_group, last_group
-      real(dp), intent(inout) :: drho(:), pressure_x(:), pressure_y(:), ax(:), ay(:)
-      real(dp), intent(inout) :: moment_x(:), moment_y(:)
-      call pair_sums(model, first_group, last_group, pairs%moving, &
-                     pairs%group_start(1:pairs%groups + 1), pairs%i(1:m), pairs%j(1:m), &
-                     pairs%dx(1:m), pairs%dy(1:m), pairs%r(1:m), pairs%h(1:m), &
-                     pairs%gradient(1:m), particles%mass, particles%density, &
-                     particles%sound_speed, particles%vx, particles%vy, &
-                     rates%pressure_over_rho2, rates%volume, rates%kinematic_viscosity, &
-                     drho, pressure_x, pressure_y, ax, ay, moment_x, moment_y)
-    end subroutine sums_of
+    subroutine sums(kind, first_group, last_group)
+      integer, intent(in) :: kind, first_group, last_group
+      associate (b => pairs%block(kind))
+        call shepard_sums(first_group, last_group, b%group_start, b%i, b%j, b%w, &
+                          particles%mass, rates%volume, rates%density, rates%smoothing_length)
+      end associate
+    end subroutine sums
+
+  end subroutine renormalise_density
+
+  !> Inside a parallel region: `work` over the groups of each band, the even bands first
+  !> and then the odd ones (see the module's header).
+  !> `kind` is handed on to `work` (a private variable of the region must not reach an
+  !> internal procedure by host association: that would be the shared original).
+  subroutine by_bands(bands, band_group_start, kind, work)
+    integer, intent(in) :: bands, band_group_start(:), kind
+    interface
+      subroutine work(kind, first_group, last_group)
+        integer, intent(in) :: kind, first_group, last_group
+      end subroutine work
+    end interface
+    integer :: colour, band
+    do colour = 1, 2
+      !$omp do schedule(dynamic)
+      do band = colour, bands, 2
+        if (band_group_start(band + 1) > band_group_start(band)) &
+          call work(kind, band_group_start(band), band_group_start(band + 1) - 1)
+      end do
+      !$omp end do
+    end do
+  end subroutine by_bands
+
+  !> Tait pressure B ((rho/rho0)**gamma - 1), in Pa.
+  elemental real(wp) function tait_pressure(rest_density, b, gamma, density)
+    real(dp), intent(in) :: rest_density, b, gamma
+    real(wp), intent(in) :: density
+    ! A whole gamma (the usual 7) as an integer power: a few multiplications, not pow().
+    if (gamma == aint(gamma)) then
+      tait_pressure = real(b, wp) * ((density / real(rest_density, wp))**nint(gamma) - 1.0_wp)
+    else
+      tait_pressure = real(b, wp) * ((density / real(rest_density, wp))**real(gamma, wp) &
+                                     - 1.0_wp)
+    end if
+  end function tait_pressure
+
+  !> Density at which the Tait pressure equals `pressure`, in kg/m3.
+  elemental real(dp) function tait_density(rest_density, b, gamma, pressure)
+    real(dp), intent(in) :: rest_density, b, gamma, pressure
+    tait_density = rest_density * (1.0_dp + pressure / b)**(1.0_dp / gamma)
+  end function tait_density
+
+  !> Sound speed sqrt(dP/drho) of the Tait equation, in m/s.
+  elemental real(wp) function tait_sound_speed(rest_density, b, gamma, density)
+    real(dp), intent(in) :: rest_density, b, gamma
+    real(wp), intent(in) :: density
+    real(wp) :: ratio
+    ratio = density / real(rest_density, wp)
+    if (gamma == aint(gamma)) then
+      tait_sound_speed = sqrt(real(gamma * b / rest_density, wp) * ratio**(nint(gamma) - 1))
+    else
+      tait_sound_speed = sqrt(real(gamma * b / rest_density, wp) &
+                              * ratio**real(gamma - 1.0_dp, wp))
+    end if
+  end function tait_sound_speed
+
+  !> Pressure and sound speed of the moving particles, each phase with its own EOS.
+  subroutine equation_of_state(phases, particles)
+    type(phase_table), intent(in) :: phases
+    type(particle_set), intent(inout) :: particles
+    integer :: p, a
+    do p = 1, phases%count
+      if (.not. phases%moves(p)) cycle
+      associate (rho0 => phases%rest_density(p), b => phases%eos_b(p), &
+                 gamma => phases%eos_gamma(p))
+        ! Threaded although it is O(N): a serial pass here leaves the other thread
+        ! waiting (5 % of a step at 1e5 particles on two threads).
+        !$omp parallel do schedule(static)
+        do a = particles%first(p), particles%last(p)
+          particles%pressure(a) = tait_pressure(rho0, b, gamma, particles%density(a))
+          particles%sound_speed(a) = tait_sound_speed(rho0, b, gamma, particles%density(a))
+        end do
+        !$omp end parallel do
+      end associate
+    end do
+  end subroutine equation_of_state
+
+  !> Rates of the moving particles from the current state (pressure and sound speed must
+  !> be up to date): each interaction's pair loop over its block, then the per-particle
+  !> parts.
+  subroutine compute_rates(model, phases, particles, pairs, rates)
+    type(sph_model), intent(in) :: model
+    type(phase_table), intent(in) :: phases
+    type(particle_set), intent(in) :: particles
+    type(pair_list), intent(in) :: pairs
+    type(rate_set), intent(inout) :: rates
+    integer :: n, a, kind, first, last
+    real(hp) :: gravity
+
+    n = particles%moving
+    call start_rates(phases, particles, rates)
+    !$omp parallel private(a, kind, first, last)
+    !$omp do schedule(static)
+    do a = 1, n
+      rates%density(a) = 0.0_hp
+      rates%pressure_force(a, :) = 0.0_hp
+      rates%force(a, :) = 0.0_hp
+      rates%moment(a, :) = 0.0_hp
+    end do
+    !$omp end do
+    do kind = 1, interaction_count
+      if (pairs%block(kind)%count == 0) cycle
+      if (partner_receives(kind)) then
+        call by_bands(pairs%bands, pairs%block(kind)%band_group_start, kind, loop_over)
+      else
+        ! The partner receives nothing: any split of the groups is race-free.
+        call thread_share(pairs%block(kind)%groups, first, last)
+        call loop_over(kind, first, last)
+        !$omp barrier
+      end if
+    end do
+    !$omp end parallel
+
+    gravity = real(model%gravity, hp)
+    !$omp parallel do schedule(static)
+    do a = 1, n
+      if (model%cspm_gradient) then
+        rates%acceleration(a, :) = rates%force(a, :) + rates%pressure_force(a, :) &
+                                   / max(rates%moment(a, :), real(model%moment_floor, hp))
+      else
+        rates%acceleration(a, :) = rates%force(a, :) + rates%pressure_force(a, :)
+      end if
+      rates%acceleration(a, dims) = rates%acceleration(a, dims) - gravity
+      ! Eq. 5: dh/dt = -(1/n_d) (h/rho) d rho/dt.
+      if (model%variable_smoothing) then
+        rates%smoothing_length(a) = -(particles%smoothing_length(a) &
+                                      / (dims * particles%density(a))) * rates%density(a)
+      else
+        rates%smoothing_length(a) = 0.0_hp
+      end if
+    end do
+    !$omp end parallel do
+
+  contains
+
+    subroutine loop_over(kind, first_group, last_group)
+      integer, intent(in) :: kind, first_group, last_group
+      associate (b => pairs%block(kind))
+        call run_pair_loop(rates%loop(kind), model, first_group, last_group, b%group_start, &
+                           b%i, b%j, b%sep, b%h, b%gradient, particles%mass, &
+                           particles%density, particles%sound_speed, particles%vel, &
+                           particles%pressure, rates%pressure_over_rho2, rates%volume, &
+                           rates%kinematic_viscosity, rates%viscosity, rates%density, &
+                           rates%pressure_force, rates%force, rates%moment)
+      end associate
+    end subroutine loop_over
 
   end subroutine compute_rates
 
-  !> total = the sum of the columns of `columns`, in column order.
-  pure subroutine add_chunks(columns, total)
-    real(dp), intent(in) :: columns(:, :)
-    real(dp), intent(out) :: total(:)
-    integer :: c
-    total = columns(:, 1)
-    do c = 2, size(columns, 2)
-      total = total + columns(:, c)
+  !> Compute once per particle what every pair of it would otherwise recompute: P/rho^2,
+  !> the volume m/rho, the viscosities. Fixed particles keep their density, so theirs are
+  !> computed once: with still water they are most of the particles.
+  subroutine start_rates(phases, particles, rates)
+    type(phase_table), intent(in) :: phases
+    type(particle_set), intent(in) :: particles
+    type(rate_set), intent(inout) :: rates
+    integer :: n, a
+    n = particles%moving
+    if (.not. rates%fixed_ready) n = particles%count
+    rates%fixed_ready = .true.
+    ! Threaded for the reason equation_of_state is.
+    !$omp parallel do schedule(static)
+    do a = 1, n
+      rates%volume(a) = particles%mass(a) / particles%density(a)
+      rates%pressure_over_rho2(a) = particles%pressure(a) / particles%density(a)**2
+      rates%viscosity(a) = real(phases%viscosity(particles%phase(a)), wp)
+      rates%kinematic_viscosity(a) = rates%viscosity(a) / particles%density(a)
     end do
-  end subroutine add_chunks
+    !$omp end parallel do
+  end subroutine start_rates
 
   !> The share lo..hi of 1..n that the calling OpenMP thread takes (all of it outside a
   !> parallel region or without OpenMP).
@@ -322,121 +342,5 @@ contains
     lo = int(int(n, i8) * t / threads) + 1
     hi = int(int(n, i8) * (t + 1) / threads)
   end subroutine thread_share
-
-  !> The pair sums of Eqs. 1, 2 and 6 and the CSPM moments of groups first_group to
-  !> last_group, added to the rate arrays.
-  !> Pairs 1..moving have two moving particles; the rest a fixed second particle, which
-  !> receives nothing. Pairs come in groups with the same first particle a: its sums stay
-  !> in registers and go to memory once per group.
-  pure subroutine pair_sums(model, first_group, last_group, moving, group_start, i, j, dx, &
-                            dy, r, h_ab, gradient, mass, rho, c, vx, vy, p_rho2, vol, nu, &
-                            drho, pressure_x, pressure_y, ax, ay, moment_x, moment_y)
-    type(sph_model), intent(in) :: model
-    integer, intent(in) :: first_group, last_group, moving
-    integer, intent(in) :: group_start(:), i(:), j(:)
-    real(dp), intent(in) :: dx(:), dy(:), r(:), h_ab(:), gradient(:)
-    real(dp), intent(in) :: mass(:), rho(:), c(:), vx(:), vy(:), p_rho2(:), vol(:), nu(:)
-    real(dp), intent(inout) :: drho(:), pressure_x(:), pressure_y(:), ax(:), ay(:)
-    real(dp), intent(inout) :: moment_x(:), moment_y(:)
-    integer :: g, k, a, b
-    real(dp) :: f, dvx, dvy, v_dot_x, coefficient, chi, viscous_pi, laminar, r2, mirror
-    real(dp) :: sum_rho, sum_px, sum_py, sum_ax, sum_ay, sum_mx, sum_my, grad_x, grad_y
-
-    do g = first_group, last_group
-      a = i(group_start(g))
-      sum_rho = 0.0_dp
-      sum_px = 0.0_dp
-      sum_py = 0.0_dp
-      sum_ax = 0.0_dp
-      sum_ay = 0.0_dp
-      sum_mx = 0.0_dp
-      sum_my = 0.0_dp
-      do k = group_start(g), group_start(g + 1) - 1
-        f = gradient(k)
-        ! A pair in the skin of the list, beyond the support, adds exactly nothing.
-        if (f == 0.0_dp) cycle
-        b = j(k)
-        grad_x = dx(k) * f
-        grad_y = dy(k) * f
-        dvx = vx(a) - vx(b)
-        dvy = vy(a) - vy(b)
-        v_dot_x = dvx * dx(k) + dvy * dy(k)
-        r2 = r(k)**2
-
-        ! Eq. 2's pressure term, -(P_a/rho_a^2 + P_b/rho_b^2) grad_a W_ab, kept apart so
-        ! that the CSPM correction can divide it by the kernel-gradient moments. A fixed
-        ! partner b mirrors a's pressure: P_b/rho_b^2 becomes P_a/rho_b^2.
-        if (k <= moving) then
-          coefficient = p_rho2(a) + p_rho2(b)
-        else
-          mirror = rho(a) / rho(b)
-          coefficient = p_rho2(a) * (1.0_dp + mirror * mirror)
-        end if
-        ! Eq. 6: the artificial viscosity of approaching pairs (chi = 0 for receding ones).
-        ! (Three separate divisions beat one reciprocal of their product here: they run in
-        ! parallel, the product would chain them.)
-        chi = h_ab(k) * min(v_dot_x, 0.0_dp) / (r2 + model%av_epsilon * h_ab(k)**2)
-        viscous_pi = (-model%av_alpha * 0.5_dp * (c(a) + c(b)) * chi &
-                      + model%av_beta * chi**2) / (0.5_dp * (rho(a) + rho(b)))
-        ! Eq. 2, laminar term: 2 nu_a sum_b (m_b/rho_b) v_ab (x_ab . grad_a W) / |x_ab|^2.
-        laminar = 0.0_dp
-        if (model%laminar_viscosity) &
-          laminar = 2.0_dp * r2 * f / (r2 + viscous_softening * h_ab(k)**2)
-
-        ! Eq. 1: d rho_a/dt = sum_b m_b v_ab . grad_a W_ab (the same product for b).
-        sum_rho = sum_rho + mass(b) * v_dot_x * f
-        sum_px = sum_px - mass(b) * coefficient * grad_x
-        sum_py = sum_py - mass(b) * coefficient * grad_y
-        sum_ax = sum_ax - mass(b) * viscous_pi * grad_x + nu(a) * vol(b) * laminar * dvx
-        sum_ay = sum_ay - mass(b) * viscous_pi * grad_y + nu(a) * vol(b) * laminar * dvy
-        ! sum_b V_b (x_b - x_a) d_x W_ab: 1 inside the fluid, less where the support is
-        ! cut by a free surface or a plane (used only with the CSPM correction).
-        sum_mx = sum_mx - vol(b) * dx(k) * grad_x
-        sum_my = sum_my - vol(b) * dy(k) * grad_y
-
-        if (k <= moving) then
-          drho(b) = drho(b) + mass(a) * v_dot_x * f
-          pressure_x(b) = pressure_x(b) + mass(a) * coefficient * grad_x
-          pressure_y(b) = pressure_y(b) + mass(a) * coefficient * grad_y
-          ax(b) = ax(b) + mass(a) * viscous_pi * grad_x - nu(b) * vol(a) * laminar * dvx
-          ay(b) = ay(b) + mass(a) * viscous_pi * grad_y - nu(b) * vol(a) * laminar * dvy
-          moment_x(b) = moment_x(b) - vol(a) * dx(k) * grad_x
-          moment_y(b) = moment_y(b) - vol(a) * dy(k) * grad_y
-        end if
-      end do
-      drho(a) = drho(a) + sum_rho
-      pressure_x(a) = pressure_x(a) + sum_px
-      pressure_y(a) = pressure_y(a) + sum_py
-      ax(a) = ax(a) + sum_ax
-      ay(a) = ay(a) + sum_ay
-      moment_x(a) = moment_x(a) + sum_mx
-      moment_y(a) = moment_y(a) + sum_my
-    end do
-  end subroutine pair_sums
-
-  !> Compute once per particle what every pair of it would otherwise recompute: P/rho^2,
-  !> the volume m/rho and the kinematic viscosity. (The sums need no zeroing: add_chunks
-  !> writes them whole.) Fixed particles keep their density, so theirs are computed when
-  !> the arrays are made and not again: with still water they are most of the particles.
-  subroutine start_rates(model, particles, rates)
-    type(sph_model), intent(in) :: model
-    type(particle_set), intent(in) :: particles
-    type(rate_set), intent(inout) :: rates
-    integer :: n, a
-    n = particles%mobile
-    if (size(rates%volume) /= particles%count) then
-      deallocate (rates%volume, rates%pressure_over_rho2, rates%kinematic_viscosity)
-      n = particles%count
-      allocate (rates%volume(n), rates%pressure_over_rho2(n), rates%kinematic_viscosity(n))
-    end if
-    ! Threaded for the reason equation_of_state is.
-    !$omp parallel do schedule(static)
-    do a = 1, n
-      rates%volume(a) = particles%mass(a) / particles%density(a)
-      rates%pressure_over_rho2(a) = particles%pressure(a) / particles%density(a)**2
-      rates%kinematic_viscosity(a) = model%dynamic_viscosity / particles%density(a)
-    end do
-    !$omp end parallel do
-  end subroutine start_rates
 
 end module slick_equations

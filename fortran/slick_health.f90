@@ -10,8 +10,9 @@
 !> `check_every` steps (they cost about as much as one pass over the pairs).
 module slick_health
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
-  use slick_kinds, only: dp, message_length
+  use slick_kinds, only: dp, wp, dims, message_length
   use slick_status, only: status_ok, status_unstable
+  use slick_phases, only: phase_table, interaction_count, partner_receives
   use slick_particles, only: particle_set
   use slick_neighbours, only: pair_list
   use slick_boundary, only: plane_set, distance_to_plane
@@ -21,7 +22,6 @@ module slick_health
 
   !> What a healthy state stays within; set from the case's &checks group.
   type :: health_limits
-    real(dp) :: rest_density = 850.0_dp       !< kg/m3
     real(dp) :: density_tolerance = 0.5_dp    !< largest |rho/rho0 - 1|
     real(dp) :: courant_limit = 1.0_dp        !< largest dt (c + |v|) / h
     real(dp) :: kinematic_viscosity = 0.0_dp  !< m2/s, for the viscous limit (0: none)
@@ -45,9 +45,10 @@ contains
 
   !> Check the state after `step` steps (time `time`, s). On failure `status` is
   !> status_unstable and `message` says what broke, where, and what to change.
-  subroutine check_health(limits, particles, pairs, planes, time_step, step, time, record, &
-                          status, message)
+  subroutine check_health(limits, phases, particles, pairs, planes, time_step, step, time, &
+                          record, status, message)
     type(health_limits), intent(in) :: limits
+    type(phase_table), intent(in) :: phases
     type(particle_set), intent(in) :: particles
     type(pair_list), intent(in) :: pairs
     type(plane_set), intent(in) :: planes
@@ -56,13 +57,15 @@ contains
     type(health_record), intent(inout) :: record
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
-    integer :: n, a, b, k, pair, plane, worst_density, worst_courant, smallest_h
+    integer :: n, a, b, k, pair, plane, worst_density, worst_courant, smallest_h, kind
     real(dp) :: deviation, courant, mean, distance, deepest, finite_sum, local, h_min
+    real(dp) :: off, closest, rest_density(size(phases%rest_density))
     character(len=message_length) :: detail
 
     status = status_ok
     message = ''
-    n = particles%mobile
+    n = particles%moving
+    rest_density = phases%rest_density
 
     ! One pass over the particles for every per-step check: this runs after each step.
     finite_sum = 0.0_dp
@@ -75,13 +78,14 @@ contains
     associate (p => particles)
       do a = 1, n
         ! A NaN or Inf anywhere makes the sum non-finite.
-        finite_sum = finite_sum + (p%x(a) + p%y(a) + p%vx(a) + p%vy(a) + p%density(a) &
-                                   + p%smoothing_length(a))
-        if (abs(p%density(a) - limits%rest_density) > deviation) then
-          deviation = abs(p%density(a) - limits%rest_density)
+        finite_sum = finite_sum + (sum(real(p%pos(a, :), dp)) + sum(real(p%vel(a, :), dp)) &
+                                   + p%density(a) + p%smoothing_length(a))
+        off = abs(p%density(a) / rest_density(p%phase(a)) - 1.0_dp)
+        if (off > deviation) then
+          deviation = off
           worst_density = a
         end if
-        local = (p%sound_speed(a) + sqrt(p%vx(a)**2 + p%vy(a)**2)) / p%smoothing_length(a)
+        local = (p%sound_speed(a) + norm2(real(p%vel(a, :), dp))) / p%smoothing_length(a)
         if (local > courant) then
           courant = local
           worst_courant = a
@@ -91,13 +95,12 @@ contains
           smallest_h = a
         end if
       end do
-      deviation = deviation / limits%rest_density
       courant = courant * time_step
 
       if (.not. ieee_is_finite(finite_sum)) then
         do a = 1, n
-          if (.not. all(ieee_is_finite([p%x(a), p%y(a), p%vx(a), p%vy(a), p%density(a), &
-                                        p%smoothing_length(a)]))) exit
+          if (.not. all(ieee_is_finite([real(p%pos(a, :), dp), real(p%vel(a, :), dp), &
+                                        real([p%density(a), p%smoothing_length(a)], dp)]))) exit
         end do
         call fail(a, 'its position, velocity, density or smoothing length is not finite '// &
                   '(the run diverged)', 'reduce time_step or raise av_alpha')
@@ -144,8 +147,8 @@ contains
     do plane = 1, planes%count
       deepest = huge(1.0_dp)
       do k = 1, n
-        distance = distance_to_plane(planes%x(plane), planes%y(plane), planes%nx(plane), &
-                                     planes%ny(plane), particles%x(k), particles%y(k))
+        distance = distance_to_plane(planes%point(:, plane), planes%normal(:, plane), &
+                                     particles%pos, k)
         if (distance < deepest) then
           deepest = distance
           a = k
@@ -159,21 +162,35 @@ contains
       end if
     end do
 
-    if (pairs%count == 0) return
     ! Pairs: the closest two particles, and the neighbours within the support (W > 0).
-    pair = minloc(pairs%r(1:pairs%count), dim=1)
-    record%min_pair_distance = min(record%min_pair_distance, pairs%r(pair))
-    if (pairs%r(pair) < limits%min_spacing) then
-      a = pairs%i(pair)
-      b = pairs%j(pair)
-      write (detail, '(a,i0,a,es10.3,a,es10.3,a)') 'it and particle ', b, ' are ', &
-        pairs%r(pair), ' m apart, under &checks min_spacing_ratio x particle_spacing = ', &
+    closest = huge(1.0_dp)
+    mean = 0.0_dp
+    a = 0
+    b = 0
+    do kind = 1, interaction_count
+      associate (block => pairs%block(kind))
+        if (block%count == 0) cycle
+        pair = minloc(block%r(1:block%count), dim=1)
+        if (block%r(pair) < closest) then
+          closest = block%r(pair)
+          a = block%i(pair)
+          b = block%j(pair)
+        end if
+        ! A pair is a neighbour of both its particles, or only of the moving one.
+        mean = mean + merge(2, 1, partner_receives(kind)) &
+                      * count(block%w(1:block%count) > 0.0_wp)
+      end associate
+    end do
+    if (a == 0) return
+    record%min_pair_distance = min(record%min_pair_distance, closest)
+    if (closest < limits%min_spacing) then
+      write (detail, '(a,i0,a,es10.3,a,es10.3,a)') 'it and particle ', particles%id(b), ' are ', &
+        closest, ' m apart, under &checks min_spacing_ratio x particle_spacing = ', &
         limits%min_spacing, ' m (particles clumping: tensile instability)'
       call fail(a, detail, 'raise smoothing_ratio or av_alpha, or reduce time_step')
       return
     end if
-    mean = (2.0_dp * count(pairs%w(1:pairs%moving) > 0.0_dp) &
-            + count(pairs%w(pairs%moving + 1:pairs%count) > 0.0_dp)) / real(max(n, 1), dp)
+    mean = mean / real(max(n, 1), dp)
     record%min_mean_neighbours = min(record%min_mean_neighbours, mean)
     record%max_mean_neighbours = max(record%max_mean_neighbours, mean)
     if (mean < limits%min_neighbours) then
@@ -190,7 +207,8 @@ contains
 
   contains
 
-    !> The message for particle `culprit` (0: the particles as a whole).
+    !> The message for particle `culprit` (0: the particles as a whole), named by its
+    !> place in the scene as built.
     subroutine fail(culprit, what, remedy)
       integer, intent(in) :: culprit
       character(len=*), intent(in) :: what, remedy
@@ -199,7 +217,7 @@ contains
       status = status_unstable
       write (where, '(a,i0,a,es10.3,a)') 'unstable at step ', step, ' (t = ', time, ' s)'
       if (culprit > 0) then
-        write (who, '(a,i0)') ', particle ', culprit
+        write (who, '(a,i0)') ', particle ', particles%id(culprit)
       else
         who = ''
       end if

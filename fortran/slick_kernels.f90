@@ -4,7 +4,7 @@
 !> Normalisation constants make the integral of W over its support equal to 1 in the
 !> dimension asked for (2 or 3).
 module slick_kernels
-  use slick_kinds, only: dp, pi
+  use slick_kinds, only: dp, wp, pi
   implicit none
   private
   public :: kernel_cubic_spline, kernel_wendland_c2
@@ -91,49 +91,50 @@ contains
     end select
   end function kernel_derivative
 
-  !> W and (dW/dr)/r for many (r, h) at once, in the dimension `dim`. The same values as
-  !> kernel_value and kernel_derivative / r, written without branches so the compiler can
-  !> vectorise the loop; (dW/dr)/r stays finite at r = 0, where it is the limit.
+  !> W and (dW/dr)/r for many (r, h) at once, in the dimension `dim`, in the solver's
+  !> precision (wp). The same values as kernel_value and kernel_derivative / r, written
+  !> without branches so the compiler can vectorise the loop; (dW/dr)/r stays finite at
+  !> r = 0, where it is the limit.
   pure subroutine kernel_on_pairs(kind, dim, r, h, w, gradient)
     integer, intent(in) :: kind, dim
-    real(dp), intent(in) :: r(:), h(:)
-    real(dp), intent(out) :: w(:), gradient(:)
-    real(dp) :: sigma, q, inv_h, scale, far, near, inside, cube
+    real(wp), intent(in) :: r(:), h(:)
+    real(wp), intent(out) :: w(:), gradient(:)
+    real(wp) :: sigma, q, inv_h, scale, far, near, inside, cube
     integer :: k
 
-    sigma = kernel_normalisation(kind, dim)
+    sigma = real(kernel_normalisation(kind, dim), wp)
     ! One more 1/h in 3D, as a factor: an `if` on dim inside the loops stops gfortran
     ! from vectorising them.
-    cube = merge(1.0_dp, 0.0_dp, dim == 3)
+    cube = merge(1.0_wp, 0.0_wp, dim == 3)
     select case (kind)
     case (kernel_cubic_spline)
       do k = 1, size(r)
-        inv_h = 1.0_dp / h(k)
+        inv_h = 1.0_wp / h(k)
         q = r(k) * inv_h
-        scale = sigma * inv_h * inv_h * (1.0_dp + cube * (inv_h - 1.0_dp))
-        far = max(2.0_dp - q, 0.0_dp)
-        near = max(1.0_dp - q, 0.0_dp)
+        scale = sigma * inv_h * inv_h * (1.0_wp + cube * (inv_h - 1.0_wp))
+        far = max(2.0_wp - q, 0.0_wp)
+        near = max(1.0_wp - q, 0.0_wp)
         ! 1 - 1.5 q^2 + 0.75 q^3 = (2 - q)^3 / 4 - (1 - q)^3 on q < 1.
-        w(k) = scale * (0.25_dp * far**3 - near**3)
+        w(k) = scale * (0.25_wp * far**3 - near**3)
         ! dW/dq / q: -3 + 2.25 q inside q < 1, -0.75 (2 - q)^2 / q outside (the two
         ! agree at q = 1). Both are computed and weighted by inside = 1 or 0: gfortran
         ! turns a merge here into a branch and would not vectorise the loop.
-        inside = 0.5_dp + sign(0.5_dp, 1.0_dp - q)
-        gradient(k) = scale * inv_h**2 * (inside * (-3.0_dp + 2.25_dp * q) &
-                                          - (1.0_dp - inside) * 0.75_dp * far**2 / max(q, 1.0_dp))
+        inside = 0.5_wp + sign(0.5_wp, 1.0_wp - q)
+        gradient(k) = scale * inv_h**2 * (inside * (-3.0_wp + 2.25_wp * q) &
+                                          - (1.0_wp - inside) * 0.75_wp * far**2 / max(q, 1.0_wp))
       end do
     case (kernel_wendland_c2)
       do k = 1, size(r)
-        inv_h = 1.0_dp / h(k)
+        inv_h = 1.0_wp / h(k)
         q = r(k) * inv_h
-        scale = sigma * inv_h * inv_h * (1.0_dp + cube * (inv_h - 1.0_dp))
-        far = max(1.0_dp - 0.5_dp * q, 0.0_dp)
-        w(k) = scale * far**4 * (2.0_dp * q + 1.0_dp)
-        gradient(k) = -5.0_dp * scale * inv_h**2 * far**3
+        scale = sigma * inv_h * inv_h * (1.0_wp + cube * (inv_h - 1.0_wp))
+        far = max(1.0_wp - 0.5_wp * q, 0.0_wp)
+        w(k) = scale * far**4 * (2.0_wp * q + 1.0_wp)
+        gradient(k) = -5.0_wp * scale * inv_h**2 * far**3
       end do
     case default
-      w = 0.0_dp
-      gradient = 0.0_dp
+      w = 0.0_wp
+      gradient = 0.0_wp
     end select
   end subroutine kernel_on_pairs
 

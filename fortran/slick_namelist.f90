@@ -9,7 +9,7 @@ module slick_namelist
   use slick_status, only: status_ok, status_missing_file, status_bad_syntax
   implicit none
   private
-  public :: namelist_item, namelist_group, read_text_file, parse_groups, names_in_listing
+  public :: namelist_item, namelist_group, read_text_file, parse_groups
   public :: lower, snippet, max_case_bytes
 
   !> Largest case file read: a case is a few kB, so anything past this is no case file.
@@ -125,26 +125,6 @@ contains
       pos = body_end + 1
     end do
   end subroutine parse_groups
-
-  !> Variable names of a group as the compiler lists them in a namelist write.
-  subroutine names_in_listing(listing, names)
-    character(len=*), intent(in) :: listing(:)
-    character(len=64), allocatable, intent(out) :: names(:)
-    integer :: k, eq, count
-    character(len=64) :: buffer(size(listing))
-
-    count = 0
-    do k = 1, size(listing)
-      eq = index(listing(k), '=')
-      if (eq == 0) cycle
-      ! A long array value may spill onto more records; only records that start with a
-      ! name hold an '=' before any value.
-      if (verify(trim(adjustl(listing(k)(1:eq - 1))), name_chars) /= 0) cycle
-      count = count + 1
-      buffer(count) = lower(trim(adjustl(listing(k)(1:eq - 1))))
-    end do
-    names = buffer(1:count)
-  end subroutine names_in_listing
 
   subroutine split_items(path, group, body, items, status, message)
     character(len=*), intent(in) :: path, group, body

@@ -1,449 +1,602 @@
-!> Neighbour pairs from a cell-linked list, kept for several steps (a Verlet list).
+!> Neighbour pairs from a cell-linked list, kept for several steps (a Verlet list), one
+!> list (a pair block) per kind of interaction.
 !>
-!> Particles are binned into square cells no smaller than the largest kernel support plus
-!> a skin, so every partner of a particle lies in its own cell or one of the eight around
-!> it. Only moving particles search: for moving partners a cell is paired with itself and
-!> with four of its neighbours (east, north-west, north, north-east), which visits every
-!> pair exactly once, and for fixed partners with all nine cells around (fixed particles
-!> never search, so each such pair is still found once). The pair sums of the equations
-!> are then accumulated on both particles at once. Cost and memory are O(N).
+!> Particles are binned into cubic cells no smaller than the largest kernel support plus
+!> a skin, so every partner of a particle lies in its own cell or one of the 3**dims
+!> around it. Cells are numbered with x slowest: the cells of one x column (a band) stand
+!> together. Only moving particles search. For moving partners a particle looks at the
+!> later particles of its own cell, the cells above it in its own column, and the three
+!> (nine in 3D) cells of the next column; that visits every pair once, and a pair touches
+!> only its first particle's band and the next one. The pair loops use this to add to
+!> both particles of a pair without races and in an order that no thread count changes:
+!> the even bands run first, in parallel, then the odd ones. For fixed partners a
+!> particle looks at all the cells around it; a fixed particle receives nothing.
+!>
+!> Within a cell the particles stand in index order, so phase by phase; each pair goes
+!> to the block of its phases' interaction (slick_phases) without a test per pair.
 !>
 !> The list holds every pair closer than their support plus the skin. It stays complete
-!> while no two particles have closed that margin: refresh_pairs rebuilds it only when
-!> the largest displacement since the build, counted twice, plus the growth of the
-!> largest support exceeds the skin. Pairs beyond the support cost a little work and add
-!> exactly zero (W = 0 there).
+!> while no two particles have closed that margin (pairs_are_stale): the solver rebuilds
+!> it only when the largest displacement since the build, counted twice, plus the growth
+!> of the largest support reaches the skin, and first puts the moving particles in cell
+!> order (cell_ranks). Pairs beyond the support add exactly zero.
 module slick_neighbours
-  use slick_kinds, only: dp, i8
+  use slick_kinds, only: hp, wp, i8, dims
+  use slick_phases, only: phase_table, interaction_count, interaction_none, &
+                          interaction_boundary
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
-  public :: pair_list, restore_pairs, find_pairs, refresh_pairs
+  public :: pair_block, pair_list, find_pairs, pairs_are_stale, cell_ranks, restore_pairs
 
-  !> The pairs one thread finds in its band of cell rows: (first, second) of two moving
-  !> particles, and (fixed_first, fixed_second) with a fixed partner.
-  type :: band_pairs
-    integer :: count = 0, fixed = 0
-    integer, allocatable :: first(:), second(:), fixed_first(:), fixed_second(:)
-  end type band_pairs
-
-  !> Pairs (i, j), each listed once, at most one of them fixed (then j); the pairs of two
-  !> moving particles come first (1..moving), grouped by i, those with a fixed partner
-  !> after them.
-  type :: pair_list
+  !> The pairs (i, j) of one interaction, grouped by i, groups by band.
+  type :: pair_block
     integer :: count = 0
-    integer :: moving = 0
-    integer :: builds = 0                    !< how often the list was rebuilt
     integer, allocatable :: i(:), j(:)
-    !> Runs of pairs with the same i: group g is pairs group_start(g) to
-    !> group_start(g+1) - 1. Threads take whole groups, so each sums its particle's share
-    !> in registers.
+    !> Group g (pairs group_start(g) .. group_start(g+1) - 1) has one first particle.
     integer :: groups = 0
     integer, allocatable :: group_start(:)
-    real(dp), allocatable :: dx(:), dy(:)    !< m, x_i - x_j, filled by the equations
-    real(dp), allocatable :: r(:)            !< m, |x_i - x_j|, filled by the equations
-    real(dp), allocatable :: w(:)            !< W(r, h_ij), filled by the equations
-    real(dp), allocatable :: gradient(:)     !< (dW/dr)/r: grad_i W = (dx, dy) * gradient
-    real(dp), allocatable :: h(:)            !< m, h_ij = (h_i + h_j)/2, filled by the equations
-    ! Where the particles were at the last build, and the support and skin it used.
-    real(dp), allocatable :: x_built(:), y_built(:)
-    real(dp) :: support_built = 0.0_dp
-    real(dp) :: skin = 0.0_dp
-    ! Cell list work space, kept between builds so the step loop does not allocate.
-    integer, allocatable :: cell_start(:), cell_order(:), cell_of(:), moving_end(:)
-    ! Positions and supports in cell order, so the search reads its candidates in sequence.
-    real(dp), allocatable :: x_sorted(:), y_sorted(:), support_sorted(:)
-    type(band_pairs), allocatable :: bands(:)   !< the threads' shares of the search
-  end type pair_list
+    !> Band b holds the pairs band_pair_start(b) .. band_pair_start(b+1) - 1, and the
+    !> groups band_group_start(b) .. band_group_start(b+1) - 1.
+    integer, allocatable :: band_pair_start(:), band_group_start(:)
+    ! Filled by the equations for the current positions.
+    real(wp), allocatable :: sep(:, :)      !< m, x_i - x_j (capacity, dims)
+    real(wp), allocatable :: r(:)           !< m, |x_i - x_j|
+    real(wp), allocatable :: h(:)           !< m, h_ij = (h_i + h_j) / 2
+    real(wp), allocatable :: w(:)           !< W(r, h_ij)
+    real(wp), allocatable :: gradient(:)    !< (dW/dr)/r: grad_i W = sep * gradient
+  end type pair_block
 
-  ! Offsets of the four neighbour cells that, with the cell itself, cover each pair once.
-  integer, parameter :: half_stencil(2, 4) = reshape([1, 0, -1, 1, 0, 1, 1, 1], [2, 4])
+  !> The pairs one thread finds in its columns, for each interaction.
+  type :: found_pairs
+    integer :: count(interaction_count) = 0
+    integer, allocatable :: first(:, :), second(:, :)   !< (pair, interaction)
+  end type found_pairs
+
+  type :: pair_list
+    type(pair_block) :: block(interaction_count)
+    integer :: cells(dims) = 0                 !< cells per dimension at the last build
+    integer :: bands = 0                       !< cell columns at the last build
+    integer :: builds = 0                      !< how often the list was rebuilt
+    ! Where the particles were at the last build, and the support and skin it used.
+    real(hp), allocatable :: pos_built(:, :)
+    real(wp) :: support_built = 0.0_wp
+    real(wp) :: skin = 0.0_wp
+    ! Cell list work space, kept between builds so the step loop does not allocate.
+    !> phase_start(q, c): the first particle of phase q in cell c, in cell order;
+    !> phase_start(phases + 1, c) is the first of cell c + 1.
+    integer, allocatable :: phase_start(:, :), cell_order(:), cell_of(:)
+    integer, allocatable :: column_end(:, :)   !< (interaction, column): pairs so far
+    integer, allocatable :: share_last(:)      !< the last column of each thread's share
+    real(hp), allocatable :: pos_sorted(:, :)  !< positions in cell order
+    real(wp), allocatable :: support_sorted(:)
+    type(found_pairs), allocatable :: shares(:)   !< the threads' parts of the search
+  end type pair_list
 
 contains
 
-  !> Bring the list up to date for the current positions: rebuild it when particles may
-  !> have closed the skin. The separations of the pairs are the equations' to compute.
-  subroutine refresh_pairs(x, y, support, skin, mobile, pairs)
-    real(dp), intent(in) :: x(:), y(:), support(:)
-    real(dp), intent(in) :: skin
-    integer, intent(in) :: mobile
+  !> Whether particles may have closed the skin since the last build: the largest
+  !> displacement, counted twice, plus the growth of the largest support reaches it.
+  logical function pairs_are_stale(pos, support, skin, moving, pairs) result(stale)
+    real(hp), intent(in) :: pos(:, :)
+    real(wp), intent(in) :: support(:), skin
+    integer, intent(in) :: moving
+    type(pair_list), intent(in) :: pairs
+    real(hp) :: moved
+    stale = .true.
+    if (.not. allocated(pairs%pos_built) .or. pairs%skin /= skin) return
+    if (size(pairs%pos_built, 1) /= size(pos, 1)) return
+    moved = sqrt(maxval(sum((pos(1:moving, :) - pairs%pos_built(1:moving, :))**2, dim=2)))
+    stale = 2.0_hp * moved + (maxval(support) - pairs%support_built) >= skin
+  end function pairs_are_stale
+
+  !> The order the moving particles should take before a build: rank(k) is particle k's
+  !> new place, by phase, then by cell (x slowest), then by its present place. Fixed
+  !> particles keep theirs. With it a band's particles are neighbours in memory, and
+  !> threads working on different bands do not share cache lines.
+  subroutine cell_ranks(pos, support, skin, moving, phase, phases, pairs, rank)
+    real(hp), intent(in) :: pos(:, :)
+    real(wp), intent(in) :: support(:), skin
+    integer, intent(in) :: moving, phase(:)
+    type(phase_table), intent(in) :: phases
     type(pair_list), intent(inout) :: pairs
-    real(dp) :: moved
+    integer, intent(out) :: rank(:)
+    real(hp) :: cell_size, low(dims)
+    integer :: cells(dims), p, cell, k, next
+    call choose_grid(pos, support, skin, low, cell_size, cells)
+    call bin_particles(pos, support, low, cell_size, cells, phase, phases%count, pairs)
+    rank = [(k, k = 1, size(pos, 1))]
+    next = 0
+    do p = 1, phases%count
+      if (.not. phases%moves(p)) cycle
+      do cell = 1, product(cells)
+        do k = pairs%phase_start(p, cell), pairs%phase_start(p + 1, cell) - 1
+          next = next + 1
+          rank(pairs%cell_order(k)) = next
+        end do
+      end do
+    end do
+  end subroutine cell_ranks
 
-    if (allocated(pairs%x_built) .and. pairs%skin == skin) then
-      if (size(pairs%x_built) == size(x)) then
-        moved = sqrt(maxval((x(1:mobile) - pairs%x_built(1:mobile))**2 &
-                            + (y(1:mobile) - pairs%y_built(1:mobile))**2))
-        if (2.0_dp * moved + (maxval(support) - pairs%support_built) < skin) return
-      end if
-    end if
-    call find_pairs(x, y, support, skin, mobile, pairs)
-  end subroutine refresh_pairs
-
-  !> Rebuild `pairs` for the particle positions. `support(k)` is the kernel support radius
-  !> of particle k (2h); a pair is kept when r < (support_i + support_j) / 2 + skin.
-  !> Particles after `mobile` are fixed: pairs of two fixed particles are not listed.
-  !> Positions must be finite and supports positive (the solver checks its state after
-  !> every step).
-  subroutine find_pairs(x, y, support, skin, mobile, pairs)
-    real(dp), intent(in) :: x(:), y(:), support(:)
-    real(dp), intent(in) :: skin
-    integer, intent(in) :: mobile
-    type(pair_list), intent(inout) :: pairs
-    real(dp) :: cell_size, x_min, y_min, span_x, span_y
-    integer :: n, nx, ny, band, bands, moving, fixed
-
-    n = size(x)
-    pairs%count = 0
-    pairs%moving = 0
-    pairs%builds = pairs%builds + 1
-    pairs%skin = skin
-    if (.not. allocated(pairs%i)) call grow(pairs, max(16, 8 * n))
-    if (allocated(pairs%x_built)) then
-      if (size(pairs%x_built) /= n) deallocate (pairs%x_built, pairs%y_built)
-    end if
-    if (.not. allocated(pairs%x_built)) allocate (pairs%x_built(n), pairs%y_built(n))
-    pairs%x_built = x
-    pairs%y_built = y
-    pairs%support_built = maxval(support)
-    if (n < 2) return
-
-    cell_size = maxval(support) + skin
-    x_min = minval(x)
-    y_min = minval(y)
+  !> Cells no smaller than the largest support plus the skin, over the particles' box.
+  subroutine choose_grid(pos, support, skin, low, cell_size, cells)
+    real(hp), intent(in) :: pos(:, :)
+    real(wp), intent(in) :: support(:), skin
+    real(hp), intent(out) :: low(dims), cell_size
+    integer, intent(out) :: cells(dims)
+    real(hp) :: span(dims)
+    integer :: d
+    cell_size = real(maxval(support) + skin, hp)
+    do d = 1, dims
+      low(d) = minval(pos(:, d))
+      span(d) = maxval(pos(:, d)) - low(d)
+    end do
     ! A few particles thrown far away must not make the grid huge: cells larger than the
     ! support are still correct, only slower, so grow them until the grid is O(N).
     ! Counted in reals first, so that no span overflows an integer.
-    span_x = maxval(x) - x_min
-    span_y = maxval(y) - y_min
-    do while ((span_x / cell_size + 1.0_dp) * (span_y / cell_size + 1.0_dp) &
-              > real(max(4 * n, 1024), dp))
-      cell_size = 2.0_dp * cell_size
+    do while (product(span / cell_size + 1.0_hp) > real(max(4 * size(pos, 1), 1024), hp))
+      cell_size = 2.0_hp * cell_size
     end do
-    nx = int(span_x / cell_size) + 1
-    ny = int(span_y / cell_size) + 1
-    call bin_particles(x, y, x_min, y_min, cell_size, nx, ny, mobile, pairs)
-    call sort_by_cell(x, y, support, pairs)
+    cells = int(span / cell_size) + 1
+  end subroutine choose_grid
 
-    ! Joined in band order, the bands' lists are those one thread finds in one pass over
-    ! the rows, whatever the number of threads.
-    call search_bands(nx, ny, mobile, skin, pairs)
-    bands = size(pairs%bands)
-    moving = sum(pairs%bands%count)
-    fixed = sum(pairs%bands%fixed)
-    if (moving + fixed > size(pairs%i)) call grow(pairs, moving + fixed)
-    do band = 1, bands
-      call join(pairs%bands(band)%first, pairs%bands(band)%second, pairs%bands(band)%count)
+  !> Rebuild `pairs` for the particle positions. `support(k)` is the kernel support radius
+  !> of particle k (2h); a pair is kept when r < (support_i + support_j) / 2 + skin.
+  !> Particles after `moving` are fixed, and pairs of two fixed particles are not listed.
+  !> Positions must be finite and supports positive (the solver checks its state after
+  !> every step).
+  subroutine find_pairs(pos, support, skin, moving, phase, phases, pairs)
+    real(hp), intent(in) :: pos(:, :)
+    real(wp), intent(in) :: support(:), skin
+    integer, intent(in) :: moving, phase(:)
+    type(phase_table), intent(in) :: phases
+    type(pair_list), intent(inout) :: pairs
+    real(hp) :: cell_size, low(dims)
+    integer :: n, cells(dims), kind, share
+
+    n = size(pos, 1)
+    pairs%builds = pairs%builds + 1
+    pairs%skin = skin
+    if (allocated(pairs%pos_built)) then
+      if (size(pairs%pos_built, 1) /= n) deallocate (pairs%pos_built)
+    end if
+    if (.not. allocated(pairs%pos_built)) allocate (pairs%pos_built(n, dims))
+    pairs%pos_built = pos
+    pairs%support_built = maxval(support)
+    do kind = 1, interaction_count
+      pairs%block(kind)%count = 0
+      if (.not. allocated(pairs%block(kind)%i)) call grow(pairs%block(kind), max(16, 8 * n))
     end do
-    pairs%moving = pairs%count
-    do band = 1, bands
-      call join(pairs%bands(band)%fixed_first, pairs%bands(band)%fixed_second, &
-                pairs%bands(band)%fixed)
+
+    call choose_grid(pos, support, skin, low, cell_size, cells)
+    pairs%cells = cells
+    pairs%bands = cells(1)
+    call bin_particles(pos, support, low, cell_size, cells, phase, phases%count, pairs)
+    call search_columns(cells, moving, skin, phases, pairs)
+
+    ! Joined in thread order, the threads' lists are those one thread finds in one pass
+    ! over the columns, whatever the number of threads.
+    do kind = 1, interaction_count
+      associate (b => pairs%block(kind))
+        if (sum(pairs%shares%count(kind)) > size(b%i)) call grow(b, sum(pairs%shares%count(kind)))
+        do share = 1, size(pairs%shares)
+          associate (found => pairs%shares(share))
+            b%i(b%count + 1:b%count + found%count(kind)) = found%first(1:found%count(kind), kind)
+            b%j(b%count + 1:b%count + found%count(kind)) = found%second(1:found%count(kind), kind)
+            b%count = b%count + found%count(kind)
+          end associate
+        end do
+        call band_starts(pairs, kind, b)
+        call find_groups(b)
+      end associate
     end do
-    call find_groups(pairs)
-
-  contains
-
-    !> Append the first `kept` pairs (first, second) of a band to the list.
-    subroutine join(first, second, kept)
-      integer, intent(in) :: first(:), second(:), kept
-      pairs%i(pairs%count + 1:pairs%count + kept) = first(1:kept)
-      pairs%j(pairs%count + 1:pairs%count + kept) = second(1:kept)
-      pairs%count = pairs%count + kept
-    end subroutine join
-
   end subroutine find_pairs
 
-  !> Threads search bands of cell rows with about equal numbers of moving particles, one
-  !> band each, into pairs%bands.
-  subroutine search_bands(nx, ny, mobile, skin, pairs)
-    integer, intent(in) :: nx, ny, mobile
-    real(dp), intent(in) :: skin
+  !> Threads search runs of columns with about equal numbers of moving particles, one run
+  !> each, into pairs%shares; column_end(kind, c) counts the pairs of kind `kind` found
+  !> up to column c within its thread's share.
+  subroutine search_columns(cells, moving, skin, phases, pairs)
+    integer, intent(in) :: cells(dims), moving
+    real(wp), intent(in) :: skin
+    type(phase_table), intent(in) :: phases
     type(pair_list), intent(inout) :: pairs
-    integer :: bands
-    bands = 1
-    !$ bands = max(1, min(omp_get_max_threads(), ny))
-    if (allocated(pairs%bands)) then
-      if (size(pairs%bands) /= bands) deallocate (pairs%bands)
+    integer :: shares, share
+    shares = 1
+    !$ shares = max(1, min(omp_get_max_threads(), cells(1)))
+    if (allocated(pairs%shares)) then
+      if (size(pairs%shares) /= shares) deallocate (pairs%shares)
     end if
-    if (.not. allocated(pairs%bands)) allocate (pairs%bands(bands))
-    block
-      integer :: row_end(0:bands), band
-      call split_rows(pairs%cell_start, pairs%moving_end, nx, ny, row_end)
+    if (.not. allocated(pairs%shares)) allocate (pairs%shares(shares))
+    if (allocated(pairs%column_end)) then
+      if (size(pairs%column_end, 2) < cells(1)) deallocate (pairs%column_end)
+    end if
+    if (.not. allocated(pairs%column_end)) allocate (pairs%column_end(interaction_count, cells(1)))
+    if (allocated(pairs%share_last)) deallocate (pairs%share_last)
+    allocate (pairs%share_last(0:shares))
+    associate (column_last => pairs%share_last)
+      call split_columns(pairs%phase_start, phases, cells, column_last)
       !$omp parallel do schedule(static, 1)
-      do band = 1, bands
-        call search_rows(row_end(band - 1) + 1, row_end(band), nx, ny, mobile, skin, &
-                         pairs%cell_start, pairs%moving_end, pairs%cell_order, &
-                         pairs%x_sorted, pairs%y_sorted, pairs%support_sorted, &
-                         pairs%bands(band))
+      do share = 1, shares
+        call search(column_last(share - 1) + 1, column_last(share), cells, moving, skin, &
+                    phases, pairs%phase_start, pairs%cell_order, pairs%pos_sorted, &
+                    pairs%support_sorted, pairs%shares(share), pairs%column_end)
       end do
       !$omp end parallel do
-    end block
-  end subroutine search_bands
+    end associate
+  end subroutine search_columns
 
-  !> row_end(b): the last cell row of band b (row_end(0) = 0), cut so that each band holds
-  !> about the same number of moving particles.
-  pure subroutine split_rows(cell_start, moving_end, nx, ny, row_end)
-    integer, intent(in) :: cell_start(:), moving_end(:), nx, ny
-    integer, intent(out) :: row_end(0:)
-    integer :: bands, band, cy, total, seen
-    bands = ubound(row_end, 1)
-    total = sum(moving_end(1:nx * ny) - cell_start(1:nx * ny) + 1)
-    row_end = ny
-    row_end(0) = 0
-    band = 1
+  !> column_last(s): the last cell column of share s (column_last(0) = 0), cut so that
+  !> each share holds about the same number of moving particles.
+  pure subroutine split_columns(phase_start, phases, cells, column_last)
+    integer, intent(in) :: phase_start(:, :), cells(dims)
+    type(phase_table), intent(in) :: phases
+    integer, intent(out) :: column_last(0:)
+    integer :: shares, share, column, per_column
+    integer(i8) :: total, seen
+    shares = ubound(column_last, 1)
+    per_column = product(cells(2:))
+    total = moving_in(1, product(cells))
+    column_last = cells(1)
+    column_last(0) = 0
+    share = 1
     seen = 0
-    do cy = 1, ny
-      seen = seen + moving_in_row(cy)
-      ! In 8-byte integers: particles times threads may pass 2**31.
-      do while (band < bands .and. int(seen, i8) * bands >= int(total, i8) * band)
-        row_end(band) = cy
-        band = band + 1
+    do column = 1, cells(1)
+      seen = seen + moving_in((column - 1) * per_column + 1, column * per_column)
+      do while (share < shares .and. seen * shares >= total * share)
+        column_last(share) = column
+        share = share + 1
       end do
     end do
-    ! A band may be empty (more bands than rows with particles); rows stay in order.
-    do band = 1, bands
-      row_end(band) = max(row_end(band), row_end(band - 1))
+    ! A share may be empty (more shares than columns with particles); columns stay in order.
+    do share = 1, shares
+      column_last(share) = max(column_last(share), column_last(share - 1))
     end do
 
   contains
 
-    pure integer function moving_in_row(cy)
-      integer, intent(in) :: cy
-      integer :: first_cell
-      first_cell = 1 + (cy - 1) * nx
-      moving_in_row = sum(moving_end(first_cell:first_cell + nx - 1) &
-                          - cell_start(first_cell:first_cell + nx - 1) + 1)
-    end function moving_in_row
+    !> Moving particles of cells first..last.
+    pure integer(i8) function moving_in(first, last)
+      integer, intent(in) :: first, last
+      integer :: q
+      moving_in = 0
+      do q = 1, phases%count
+        if (phases%moves(q)) moving_in = moving_in + sum(int(phase_start(q + 1, first:last) &
+                                                             - phase_start(q, first:last), i8))
+      end do
+    end function moving_in
 
-  end subroutine split_rows
+  end subroutine split_columns
 
-  !> The pairs of the moving particles in cell rows first_row..last_row, into `found`.
-  !> Only moving particles search: a fixed one has no pairs of its own kind, and with
-  !> still water most particles are fixed. In each cell the moving particles come first
-  !> (they have the lower indices), up to moving_end.
-  subroutine search_rows(first_row, last_row, nx, ny, mobile, skin, cell_start, moving_end, &
-                         cell_order, xs, ys, ss, found)
-    integer, intent(in) :: first_row, last_row, nx, ny, mobile
-    real(dp), intent(in) :: skin
-    integer, intent(in) :: cell_start(:), moving_end(:), cell_order(:)
-    real(dp), intent(in) :: xs(:), ys(:), ss(:)
-    type(band_pairs), intent(inout) :: found
-    integer :: cell, cx, cy, s, pa, other, ox, oy
+  !> The pairs of the moving particles in cell columns first_column..last_column.
+  subroutine search(first_column, last_column, cells, moving, skin, phases, phase_start, &
+                    cell_order, pos_sorted, support_sorted, found, column_end)
+    integer, intent(in) :: first_column, last_column, cells(dims), moving
+    real(wp), intent(in) :: skin
+    type(phase_table), intent(in) :: phases
+    integer, intent(in) :: phase_start(:, :), cell_order(:)
+    real(hp), intent(in) :: pos_sorted(:, :)
+    real(wp), intent(in) :: support_sorted(:)
+    type(found_pairs), intent(inout) :: found
+    integer, intent(inout) :: column_end(:, :)
+    integer :: column, cell, first_cell, last_cell, p, q, pa, other, s
+    integer :: offsets(dims, 3**dims), half, whole, at(dims), around(dims)
 
+    call stencils(offsets, half, whole)
     found%count = 0
-    found%fixed = 0
     if (.not. allocated(found%first)) &
-      allocate (found%first(1024), found%second(1024), found%fixed_first(1024), &
-                found%fixed_second(1024))
-    do cy = first_row, last_row
-      do cx = 1, nx
-        cell = cx + (cy - 1) * nx
-        do pa = cell_start(cell), moving_end(cell)
-          ! Moving partners: later in a's own cell's order (s = 0), then in the four cells
-          ! of the half stencil, so that each pair is found once.
-          do s = 0, 4
-            if (s == 0) then
-              call add_partners(pa, pa + 1, moving_end(cell), to_fixed=.false.)
-            else
-              ox = cx + half_stencil(1, s)
-              oy = cy + half_stencil(2, s)
-              if (ox < 1 .or. ox > nx .or. oy > ny) cycle
-              other = ox + (oy - 1) * nx
-              call add_partners(pa, cell_start(other), moving_end(other), to_fixed=.false.)
-            end if
-          end do
-          ! Fixed partners in all nine cells around, since fixed particles do not search.
-          if (mobile == size(cell_order)) cycle
-          do oy = max(cy - 1, 1), min(cy + 1, ny)
-            do ox = max(cx - 1, 1), min(cx + 1, nx)
-              other = ox + (oy - 1) * nx
-              call add_partners(pa, moving_end(other) + 1, cell_start(other + 1) - 1, &
-                                to_fixed=.true.)
+      allocate (found%first(1024, interaction_count), found%second(1024, interaction_count))
+    do column = first_column, last_column
+      first_cell = (column - 1) * product(cells(2:)) + 1
+      last_cell = column * product(cells(2:))
+      do cell = first_cell, last_cell
+        at = coordinates(cell, cells)
+        do p = 1, phases%count
+          if (.not. phases%moves(p)) cycle
+          do pa = phase_start(p, cell), phase_start(p + 1, cell) - 1
+            ! Moving partners: later in a's own cell, then the half stencil.
+            do q = p, phases%count
+              if (.not. phases%moves(q)) cycle
+              call add_partners(pa, max(pa + 1, phase_start(q, cell)), &
+                                phase_start(q + 1, cell) - 1, phases%interaction(p, q))
+            end do
+            do s = 1, half
+              around = at + offsets(:, s)
+              if (any(around < 0 .or. around >= cells)) cycle
+              other = cell_number(around, cells)
+              do q = 1, phases%count
+                if (phases%moves(q)) call add_partners(pa, phase_start(q, other), &
+                                                       phase_start(q + 1, other) - 1, &
+                                                       phases%interaction(p, q))
+              end do
+            end do
+            ! Fixed partners in all the cells around, since fixed particles do not search.
+            if (moving == size(cell_order)) cycle
+            do s = 1, whole
+              around = at + offsets(:, s)
+              if (any(around < 0 .or. around >= cells)) cycle
+              other = cell_number(around, cells)
+              do q = 1, phases%count
+                if (.not. phases%moves(q)) call add_partners(pa, phase_start(q, other), &
+                                                             phase_start(q + 1, other) - 1, &
+                                                             phases%interaction(p, q))
+              end do
             end do
           end do
         end do
       end do
+      column_end(:, column) = found%count
     end do
 
   contains
 
     !> Particle cell_order(pa)'s partners among the candidates first..last (in cell
-    !> order), appended to the moving list or to the list with a fixed partner.
-    subroutine add_partners(pa, first, last, to_fixed)
-      integer, intent(in) :: pa, first, last
-      logical, intent(in) :: to_fixed
+    !> order), appended to the pairs of interaction `kind`.
+    subroutine add_partners(pa, first, last, kind)
+      integer, intent(in) :: pa, first, last, kind
       integer :: more
       more = last - first + 1
-      if (more <= 0) return
-      if (to_fixed) then
-        if (found%fixed + more > size(found%fixed_first)) &
-          call widen(found%fixed_first, found%fixed_second, found%fixed, &
-                     2 * size(found%fixed_first) + more)
-        call append_partners(cell_order(pa), xs(pa), ys(pa), ss(pa), cell_order(first:last), &
-                             xs(first:last), ys(first:last), ss(first:last), skin, &
-                             found%fixed_first, found%fixed_second, found%fixed)
-      else
-        if (found%count + more > size(found%first)) &
-          call widen(found%first, found%second, found%count, 2 * size(found%first) + more)
-        call append_partners(cell_order(pa), xs(pa), ys(pa), ss(pa), cell_order(first:last), &
-                             xs(first:last), ys(first:last), ss(first:last), skin, &
-                             found%first, found%second, found%count)
-      end if
+      if (more <= 0 .or. kind == interaction_none) return
+      if (found%count(kind) + more > size(found%first, 1)) call widen_found(found, more)
+      call append_partners(cell_order(pa), pos_sorted(pa, :), support_sorted(pa), &
+                           cell_order(first:last), pos_sorted(first:last, :), &
+                           support_sorted(first:last), skin, found%first(:, kind), &
+                           found%second(:, kind), found%count(kind))
     end subroutine add_partners
 
-  end subroutine search_rows
+  end subroutine search
 
-  !> (first, second) reallocated to `capacity`, their first `kept` pairs kept.
-  pure subroutine widen(first, second, kept, capacity)
-    integer, allocatable, intent(inout) :: first(:), second(:)
-    integer, intent(in) :: kept, capacity
-    integer, allocatable :: wider(:)
-    allocate (wider(capacity))
-    if (kept > 0) wider(1:kept) = first(1:kept)
-    call move_alloc(wider, first)
-    allocate (wider(capacity))
-    if (kept > 0) wider(1:kept) = second(1:kept)
-    call move_alloc(wider, second)
-  end subroutine widen
-
-  !> Set the list to pairs (i, j), the first `moving` of two moving particles, as a
-  !> checkpoint stored them with the positions and support of their build: the next
-  !> steps then use exactly the list an uninterrupted run would have used.
-  subroutine restore_pairs(i, j, moving, x_built, y_built, support_built, skin, builds, pairs)
-    integer, intent(in) :: i(:), j(:), moving, builds
-    real(dp), intent(in) :: x_built(:), y_built(:), support_built, skin
-    type(pair_list), intent(inout) :: pairs
-    call grow(pairs, max(16, size(i)))
-    pairs%count = size(i)
-    pairs%moving = moving
-    pairs%i(1:size(i)) = i
-    pairs%j(1:size(j)) = j
-    pairs%x_built = x_built
-    pairs%y_built = y_built
-    pairs%support_built = support_built
-    pairs%skin = skin
-    pairs%builds = builds
-    call find_groups(pairs)
-  end subroutine restore_pairs
-
-  subroutine find_groups(pairs)
-    type(pair_list), intent(inout) :: pairs
-    integer :: k
-    if (allocated(pairs%group_start)) then
-      if (size(pairs%group_start) < pairs%count + 1) deallocate (pairs%group_start)
-    end if
-    if (.not. allocated(pairs%group_start)) allocate (pairs%group_start(size(pairs%i) + 1))
-    pairs%groups = 0
-    do k = 1, pairs%count
-      if (k > 1) then
-        ! A new group where i changes, and where the pairs with a fixed partner begin.
-        if (pairs%i(k) == pairs%i(k - 1) .and. k /= pairs%moving + 1) cycle
-      end if
-      pairs%groups = pairs%groups + 1
-      pairs%group_start(pairs%groups) = k
+  !> Offsets of the cells a particle searches: the first `half` give each pair of moving
+  !> particles once (the cells after its own in its column, then the whole next
+  !> column), all `whole` = 3**dims the cells around (for fixed partners).
+  pure subroutine stencils(offsets, half, whole)
+    integer, intent(out) :: offsets(dims, 3**dims), half, whole
+    integer :: k, d, code, offset(dims), later(3**dims), count
+    whole = 3**dims
+    count = 0
+    ! Each offset in -1..1 per dimension; "later" when the first non-zero offset, from x
+    ! on, is +1: the next column (x = +1), or the same column and a later cell in it.
+    do k = 0, whole - 1
+      code = k
+      do d = dims, 1, -1
+        offset(d) = mod(code, 3) - 1
+        code = code / 3
+      end do
+      offsets(:, k + 1) = offset
+      later(k + 1) = 0
+      do d = 1, dims
+        if (offset(d) /= 0) then
+          if (offset(d) == 1) later(k + 1) = 1
+          exit
+        end if
+      end do
     end do
-    pairs%group_start(pairs%groups + 1) = pairs%count + 1
-  end subroutine find_groups
+    half = 0
+    block
+      integer :: sorted(dims, 3**dims)
+      sorted = offsets
+      do k = 1, whole
+        if (later(k) == 1) then
+          half = half + 1
+          offsets(:, half) = sorted(:, k)
+        end if
+      end do
+      count = half
+      do k = 1, whole
+        if (later(k) == 0) then
+          count = count + 1
+          offsets(:, count) = sorted(:, k)
+        end if
+      end do
+    end block
+  end subroutine stencils
 
-  !> Counting sort of the particles by cell: cell c holds
-  !> cell_order(cell_start(c) : cell_start(c+1) - 1), in increasing index, so its moving
-  !> particles (1..mobile) first, up to moving_end(c).
-  subroutine bin_particles(x, y, x_min, y_min, cell_size, nx, ny, mobile, pairs)
-    real(dp), intent(in) :: x(:), y(:), x_min, y_min, cell_size
-    integer, intent(in) :: nx, ny, mobile
+  !> 0-based cell coordinates of cell number `cell` (x slowest).
+  pure function coordinates(cell, cells) result(at)
+    integer, intent(in) :: cell, cells(dims)
+    integer :: at(dims), code, d
+    code = cell - 1
+    do d = dims, 1, -1
+      at(d) = mod(code, cells(d))
+      code = code / cells(d)
+    end do
+  end function coordinates
+
+  pure integer function cell_number(at, cells)
+    integer, intent(in) :: at(dims), cells(dims)
+    integer :: d
+    cell_number = at(1)
+    do d = 2, dims
+      cell_number = cell_number * cells(d) + at(d)
+    end do
+    cell_number = cell_number + 1
+  end function cell_number
+
+  !> Counting sort of the particles by cell: cell c holds cell_order(phase_start(1, c) :
+  !> phase_start(phases + 1, c) - 1) in increasing index, so phase by phase.
+  subroutine bin_particles(pos, support, low, cell_size, cells, phase, phases, pairs)
+    real(hp), intent(in) :: pos(:, :), low(dims), cell_size
+    real(wp), intent(in) :: support(:)
+    integer, intent(in) :: cells(dims), phase(:), phases
     type(pair_list), intent(inout) :: pairs
-    integer :: n, k, cell, cells
+    integer :: n, k, cell, count, q, d, at(dims), in_cell
 
-    n = size(x)
-    cells = nx * ny
-    if (allocated(pairs%cell_start)) then
-      if (size(pairs%cell_start) < cells + 1) deallocate (pairs%cell_start)
+    n = size(pos, 1)
+    count = product(cells)
+    if (allocated(pairs%phase_start)) then
+      if (size(pairs%phase_start, 1) /= phases + 1 .or. size(pairs%phase_start, 2) < count + 1) &
+        deallocate (pairs%phase_start)
     end if
-    if (.not. allocated(pairs%cell_start)) allocate (pairs%cell_start(cells + 1))
-    if (allocated(pairs%moving_end)) then
-      if (size(pairs%moving_end) < cells) deallocate (pairs%moving_end)
-    end if
-    if (.not. allocated(pairs%moving_end)) allocate (pairs%moving_end(cells))
+    if (.not. allocated(pairs%phase_start)) allocate (pairs%phase_start(phases + 1, count + 1))
     if (allocated(pairs%cell_of)) then
-      if (size(pairs%cell_of) /= n) deallocate (pairs%cell_of, pairs%cell_order)
+      if (size(pairs%cell_of) /= n) deallocate (pairs%cell_of, pairs%cell_order, &
+                                                pairs%pos_sorted, pairs%support_sorted)
     end if
-    if (.not. allocated(pairs%cell_of)) allocate (pairs%cell_of(n), pairs%cell_order(n))
+    if (.not. allocated(pairs%cell_of)) allocate (pairs%cell_of(n), pairs%cell_order(n), &
+                                                  pairs%pos_sorted(n, dims), &
+                                                  pairs%support_sorted(n))
 
-    pairs%cell_start(1:cells + 1) = 0
-    pairs%moving_end(1:cells) = 0
+    ! Counts per (phase, cell), then their running sum in cell-major order.
+    pairs%phase_start(:, 1:count + 1) = 0
     do k = 1, n
-      cell = min(int((x(k) - x_min) / cell_size), nx - 1) + 1 &
-             + min(int((y(k) - y_min) / cell_size), ny - 1) * nx
+      do d = 1, dims
+        at(d) = min(int((pos(k, d) - low(d)) / cell_size), cells(d) - 1)
+      end do
+      cell = cell_number(at, cells)
       pairs%cell_of(k) = cell
-      pairs%cell_start(cell + 1) = pairs%cell_start(cell + 1) + 1
-      if (k <= mobile) pairs%moving_end(cell) = pairs%moving_end(cell) + 1
+      pairs%phase_start(phase(k), cell) = pairs%phase_start(phase(k), cell) + 1
     end do
-    pairs%cell_start(1) = 1
-    do cell = 1, cells
-      pairs%cell_start(cell + 1) = pairs%cell_start(cell + 1) + pairs%cell_start(cell)
+    k = 1
+    do cell = 1, count
+      do q = 1, phases
+        in_cell = pairs%phase_start(q, cell)
+        pairs%phase_start(q, cell) = k
+        k = k + in_cell
+      end do
+      pairs%phase_start(phases + 1, cell) = k
     end do
-    ! Fill from the back so that each cell lists its particles in increasing index.
-    do k = n, 1, -1
-      cell = pairs%cell_of(k)
-      pairs%cell_start(cell + 1) = pairs%cell_start(cell + 1) - 1
-      pairs%cell_order(pairs%cell_start(cell + 1)) = k
-    end do
-    ! cell_start(c+1) now points at the first particle of c; shift back by one cell.
-    pairs%cell_start(1:cells) = pairs%cell_start(2:cells + 1)
-    pairs%cell_start(cells + 1) = n + 1
-    ! moving_end held the count of moving particles of each cell.
-    pairs%moving_end(1:cells) = pairs%cell_start(1:cells) + pairs%moving_end(1:cells) - 1
+    pairs%phase_start(:, count + 1) = n + 1
+    ! Place in increasing index: each (phase, cell) fills from its start.
+    block
+      integer :: fill(phases, count)
+      fill = pairs%phase_start(1:phases, 1:count)
+      do k = 1, n
+        cell = pairs%cell_of(k)
+        pairs%cell_order(fill(phase(k), cell)) = k
+        fill(phase(k), cell) = fill(phase(k), cell) + 1
+      end do
+    end block
+    pairs%pos_sorted = pos(pairs%cell_order, :)
+    pairs%support_sorted = support(pairs%cell_order)
   end subroutine bin_particles
 
   !> Append (a, b) to (first, second) for each candidate b of `order` (positions and
-  !> supports in xs, ys, ss) closer to a than their mean support plus the skin; `count`
-  !> pairs are kept, and the arrays must have room for every candidate. Particle a goes
-  !> first in its pairs, so each particle's pairs stand together and the equations can
-  !> sum them in registers. Without branches: each candidate is written and the count
-  !> moves on only for partners (about a third of the candidates are, so a branch would
-  !> be mispredicted often).
-  pure subroutine append_partners(a, xa, ya, support_a, order, xs, ys, ss, skin, first, &
-                                  second, count)
+  !> supports in cand_pos, cand_support) closer to a than their mean support plus the
+  !> skin; `count` pairs are kept, and the arrays must have room for every candidate.
+  !> Without branches: each candidate is written and the count moves on only for
+  !> partners (about a third of the candidates are, so a branch would be mispredicted
+  !> often).
+  pure subroutine append_partners(a, pos_a, support_a, order, cand_pos, cand_support, skin, &
+                                  first, second, count)
     integer, intent(in) :: a, order(:)
-    real(dp), intent(in) :: xa, ya, support_a, xs(:), ys(:), ss(:), skin
+    real(hp), intent(in) :: pos_a(dims), cand_pos(:, :)
+    real(wp), intent(in) :: support_a, cand_support(:), skin
     integer, intent(inout) :: first(:), second(:), count
-    integer :: k
-    real(dp) :: dx, dy, reach
+    integer :: k, d
+    real(hp) :: r2, reach
     do k = 1, size(order)
-      dx = xa - xs(k)
-      dy = ya - ys(k)
-      reach = 0.5_dp * (support_a + ss(k)) + skin
+      r2 = 0.0_hp
+      do d = 1, dims
+        r2 = r2 + (pos_a(d) - cand_pos(k, d))**2
+      end do
+      reach = 0.5_hp * real(support_a + cand_support(k), hp) + real(skin, hp)
       first(count + 1) = a
       second(count + 1) = order(k)
-      count = count + merge(1, 0, dx * dx + dy * dy < reach * reach)
+      count = count + merge(1, 0, r2 < reach * reach)
     end do
   end subroutine append_partners
 
-  !> Positions and supports in cell order: x_sorted(p) = x(cell_order(p)).
-  subroutine sort_by_cell(x, y, support, pairs)
-    real(dp), intent(in) :: x(:), y(:), support(:)
-    type(pair_list), intent(inout) :: pairs
-    if (allocated(pairs%x_sorted)) then
-      if (size(pairs%x_sorted) /= size(x)) &
-        deallocate (pairs%x_sorted, pairs%y_sorted, pairs%support_sorted)
+  !> band_pair_start of `b`, the block of interaction `kind`, from the pairs each share
+  !> found up to each of its columns.
+  subroutine band_starts(pairs, kind, b)
+    type(pair_list), intent(in) :: pairs
+    integer, intent(in) :: kind
+    type(pair_block), intent(inout) :: b
+    integer :: column, base, share
+    if (allocated(b%band_pair_start)) then
+      if (size(b%band_pair_start) /= pairs%bands + 1) deallocate (b%band_pair_start)
     end if
-    if (.not. allocated(pairs%x_sorted)) &
-      allocate (pairs%x_sorted(size(x)), pairs%y_sorted(size(x)), pairs%support_sorted(size(x)))
-    pairs%x_sorted = x(pairs%cell_order)
-    pairs%y_sorted = y(pairs%cell_order)
-    pairs%support_sorted = support(pairs%cell_order)
-  end subroutine sort_by_cell
+    if (.not. allocated(b%band_pair_start)) allocate (b%band_pair_start(pairs%bands + 1))
+    base = 0
+    b%band_pair_start(1) = 1
+    do share = 1, size(pairs%shares)
+      do column = pairs%share_last(share - 1) + 1, pairs%share_last(share)
+        b%band_pair_start(column + 1) = base + pairs%column_end(kind, column) + 1
+      end do
+      base = base + pairs%shares(share)%count(kind)
+    end do
+  end subroutine band_starts
 
-  subroutine grow(pairs, capacity)
+  !> Set the lists as a checkpoint stored them, with the positions and support of their
+  !> build: the next steps then use exactly the list an uninterrupted run would have used.
+  subroutine restore_pairs(kind, i, j, band_pair_start, pairs)
+    integer, intent(in) :: kind, i(:), j(:), band_pair_start(:)
     type(pair_list), intent(inout) :: pairs
-    integer, intent(in) :: capacity
+    associate (b => pairs%block(kind))
+      call grow(b, max(16, size(i)))
+      b%count = size(i)
+      b%i(1:size(i)) = i
+      b%j(1:size(j)) = j
+      if (allocated(b%band_pair_start)) deallocate (b%band_pair_start)
+      b%band_pair_start = band_pair_start
+      pairs%bands = size(band_pair_start) - 1
+      call find_groups(b)
+    end associate
+  end subroutine restore_pairs
 
-    call widen(pairs%i, pairs%j, min(pairs%count, capacity), capacity)
-    if (allocated(pairs%dx)) deallocate (pairs%dx, pairs%dy, pairs%r, pairs%w, &
-                                         pairs%gradient, pairs%h)
-    allocate (pairs%dx(capacity), pairs%dy(capacity), pairs%r(capacity), pairs%w(capacity), &
-              pairs%gradient(capacity), pairs%h(capacity))
+  !> Groups (runs of one first particle) and the first group of each band. A particle's
+  !> pairs all lie in its own band, so bands begin and end with groups.
+  subroutine find_groups(b)
+    type(pair_block), intent(inout) :: b
+    integer :: k, band, bands
+    bands = size(b%band_pair_start) - 1
+    if (allocated(b%group_start)) then
+      if (size(b%group_start) < b%count + 1) deallocate (b%group_start)
+    end if
+    if (.not. allocated(b%group_start)) allocate (b%group_start(size(b%i) + 1))
+    if (allocated(b%band_group_start)) then
+      if (size(b%band_group_start) /= bands + 1) deallocate (b%band_group_start)
+    end if
+    if (.not. allocated(b%band_group_start)) allocate (b%band_group_start(bands + 1))
+    b%groups = 0
+    do k = 1, b%count
+      if (k > 1) then
+        if (b%i(k) == b%i(k - 1)) cycle
+      end if
+      b%groups = b%groups + 1
+      b%group_start(b%groups) = k
+    end do
+    b%group_start(b%groups + 1) = b%count + 1
+    k = 1
+    do band = 1, bands + 1
+      do while (k <= b%groups)
+        if (b%group_start(k) >= b%band_pair_start(band)) exit
+        k = k + 1
+      end do
+      b%band_group_start(band) = k
+    end do
+  end subroutine find_groups
+
+  !> Room for `more` pairs more in every list of `found`.
+  pure subroutine widen_found(found, more)
+    type(found_pairs), intent(inout) :: found
+    integer, intent(in) :: more
+    integer, allocatable :: wider(:, :)
+    integer :: capacity
+    capacity = 2 * size(found%first, 1) + more
+    allocate (wider(capacity, interaction_count))
+    wider(1:size(found%first, 1), :) = found%first
+    call move_alloc(wider, found%first)
+    allocate (wider(capacity, interaction_count))
+    wider(1:size(found%second, 1), :) = found%second
+    call move_alloc(wider, found%second)
+  end subroutine widen_found
+
+  !> Room for `capacity` pairs in `b`, its pairs kept.
+  pure subroutine grow(b, capacity)
+    type(pair_block), intent(inout) :: b
+    integer, intent(in) :: capacity
+    integer, allocatable :: wider(:)
+    integer :: kept
+    kept = min(b%count, capacity)
+    allocate (wider(capacity))
+    if (allocated(b%i)) wider(1:kept) = b%i(1:kept)
+    call move_alloc(wider, b%i)
+    allocate (wider(capacity))
+    if (allocated(b%j)) wider(1:kept) = b%j(1:kept)
+    call move_alloc(wider, b%j)
+    if (allocated(b%sep)) deallocate (b%sep, b%r, b%h, b%w, b%gradient)
+    allocate (b%sep(capacity, dims), b%r(capacity), b%h(capacity), b%w(capacity), &
+              b%gradient(capacity))
   end subroutine grow
 
 end module slick_neighbours

@@ -1,7 +1,7 @@
 !> Files of a run directory. Each file is written under a temporary name and renamed when
 !> complete, so an interrupted or failed run never leaves a file that looks finished.
 module slick_output
-  use slick_kinds, only: dp, message_length, path_length
+  use slick_kinds, only: dp, wp, dims, message_length, path_length
   use slick_status, only: status_ok, status_output_failed
   use slick_particles, only: particle_set
   use slick_files, only: replace_file, remove_file
@@ -20,44 +20,50 @@ module slick_output
 
 contains
 
-  !> series.csv: time and diameter with the left and right fronts, one row per record.
-  subroutine write_series(path, time, diameter, left, right, status, message)
-    character(len=*), intent(in) :: path
-    real(dp), intent(in) :: time(:), diameter(:), left(:), right(:)
+  !> series.csv: one row per stored step, one column per name.
+  subroutine write_series(path, names, series, status, message)
+    character(len=*), intent(in) :: path, names(:)
+    real(dp), intent(in) :: series(:, :)
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
-    integer :: unit, ios, k
+    integer :: unit, ios, k, c
     character(len=message_length) :: io_message
+    character(len=:), allocatable :: header
 
+    header = trim(names(1))
+    do c = 2, size(names)
+      header = header//','//trim(names(c))
+    end do
     call open_partial(path, unit, ios, io_message)
-    if (ios == 0) write (unit, '(a)', iostat=ios, iomsg=io_message) &
-      'time_s,diameter_m,left_front_m,right_front_m'
-    do k = 1, size(time)
+    if (ios == 0) write (unit, '(a)', iostat=ios, iomsg=io_message) header
+    do k = 1, size(series, 1)
       if (ios /= 0) exit
-      write (unit, '(3(es24.16e3,","),es24.16e3)', iostat=ios, iomsg=io_message) &
-        time(k), diameter(k), left(k), right(k)
+      write (unit, '(*(es24.16e3,:,","))', iostat=ios, iomsg=io_message) series(k, :)
     end do
     call finish(path, unit, ios, io_message, status, message)
   end subroutine write_series
 
-  !> particles.csv: the state of every particle, fixed ones flagged.
+  !> particles.csv: the state of every particle, fixed ones flagged, with its phase.
   subroutine write_particles(path, particles, status, message)
     character(len=*), intent(in) :: path
     type(particle_set), intent(in) :: particles
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
-    integer :: unit, ios, k
+    integer :: unit, ios, k, a, place(particles%count)
     character(len=message_length) :: io_message
 
+    ! In the order of the scene as built, whatever order the solver keeps them in.
+    place(particles%id) = [(k, k = 1, particles%count)]
     call open_partial(path, unit, ios, io_message)
     if (ios == 0) write (unit, '(a)', iostat=ios, iomsg=io_message) &
-      'x_m,y_m,vx_m_s,vy_m_s,density_kg_m3,pressure_pa,smoothing_length_m,mass_kg_m,fixed'
+      'x_m,y_m,vx_m_s,vy_m_s,density_kg_m3,pressure_pa,smoothing_length_m,mass_kg_m,fixed,phase'
     do k = 1, particles%count
       if (ios /= 0) exit
-      write (unit, '(8(es24.16e3,","),i1)', iostat=ios, iomsg=io_message) &
-        particles%x(k), particles%y(k), particles%vx(k), particles%vy(k), &
-        particles%density(k), particles%pressure(k), particles%smoothing_length(k), &
-        particles%mass(k), merge(1, 0, k > particles%mobile)
+      a = place(k)
+      write (unit, '(8(es24.16e3,","),i1,",",i0)', iostat=ios, iomsg=io_message) &
+        real(particles%pos(a, :), dp), real(particles%vel(a, :), dp), &
+        real([particles%density(a), particles%pressure(a), particles%smoothing_length(a), &
+              particles%mass(a)], dp), merge(1, 0, a > particles%moving), particles%phase(a)
     end do
     call finish(path, unit, ios, io_message, status, message)
   end subroutine write_particles
@@ -69,18 +75,22 @@ contains
     real(dp), intent(in) :: time
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
-    integer :: unit, ios, k, n
+    integer :: unit, ios, k, n, place(particles%moving)
     character(len=message_length) :: io_message
+    real(dp) :: point(3)
 
-    n = particles%mobile
+    n = particles%moving
+    ! Points in the order of the scene as built, so that each keeps its number in time.
+    place(particles%id(1:n)) = [(k, k = 1, n)]
     call open_partial(path, unit, ios, io_message)
     if (ios == 0) write (unit, '(a/a,es16.8,a/a/a/a,i0,a)', iostat=ios, iomsg=io_message) &
-      '# vtk DataFile Version 3.0', 'pyslick oil particles at t = ', time, ' s', 'ASCII', &
+      '# vtk DataFile Version 3.0', 'pyslick moving particles at t = ', time, ' s', 'ASCII', &
       'DATASET POLYDATA', 'POINTS ', n, ' double'
     do k = 1, n
       if (ios /= 0) exit
-      write (unit, '(2es24.16e3,a)', iostat=ios, iomsg=io_message) &
-        particles%x(k), particles%y(k), ' 0'
+      point = 0.0_dp
+      point(1:dims) = real(particles%pos(place(k), :), dp)
+      write (unit, '(3es24.16e3)', iostat=ios, iomsg=io_message) point
     end do
     if (ios == 0) write (unit, '(a,i0,1x,i0)', iostat=ios, iomsg=io_message) 'VERTICES ', n, 2 * n
     do k = 1, n
@@ -91,24 +101,31 @@ contains
       'POINT_DATA ', n, 'VECTORS velocity double'
     do k = 1, n
       if (ios /= 0) exit
-      write (unit, '(2es24.16e3,a)', iostat=ios, iomsg=io_message) &
-        particles%vx(k), particles%vy(k), ' 0'
+      point = 0.0_dp
+      point(1:dims) = real(particles%vel(place(k), :), dp)
+      write (unit, '(3es24.16e3)', iostat=ios, iomsg=io_message) point
     end do
-    call scalar_field('density', particles%density(1:n))
-    call scalar_field('pressure', particles%pressure(1:n))
+    call scalar_field('density', particles%density(place))
+    call scalar_field('pressure', particles%pressure(place))
+    if (ios == 0) write (unit, '(a/a)', iostat=ios, iomsg=io_message) &
+      'SCALARS phase int 1', 'LOOKUP_TABLE default'
+    do k = 1, n
+      if (ios /= 0) exit
+      write (unit, '(i0)', iostat=ios, iomsg=io_message) particles%phase(place(k))
+    end do
     call finish(path, unit, ios, io_message, status, message)
 
   contains
 
     subroutine scalar_field(name, values)
       character(len=*), intent(in) :: name
-      real(dp), intent(in) :: values(:)
+      real(wp), intent(in) :: values(:)
       integer :: m
       if (ios == 0) write (unit, '(a/a)', iostat=ios, iomsg=io_message) &
         'SCALARS '//name//' double 1', 'LOOKUP_TABLE default'
       do m = 1, size(values)
         if (ios /= 0) exit
-        write (unit, '(es24.16e3)', iostat=ios, iomsg=io_message) values(m)
+        write (unit, '(es24.16e3)', iostat=ios, iomsg=io_message) real(values(m), dp)
       end do
     end subroutine scalar_field
 

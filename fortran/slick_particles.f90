@@ -1,41 +1,77 @@
-!> Particle data as a structure of arrays.
+!> Particle data as a structure of arrays, vectors indexed (particle, dimension).
 !>
-!> Particles 1..mobile move (the oil); particles mobile+1..count are fixed (still water,
-!> when the case asks for it). Loops over the moving particles then touch only the front
-!> of each array.
+!> The particles of each phase stand together, phase by phase in the order of the phase
+!> table, moving phases first: particles 1..moving move, the rest are fixed. Loops over
+!> the moving particles touch only the front of each array; a phase is the range
+!> first(p)..last(p). Within its phase, the solver keeps the moving particles in the
+!> order of their cells (slick_neighbours), so that neighbours lie close in memory;
+!> `id` is each particle's place in the scene as built, which files and messages use.
 module slick_particles
-  use slick_kinds, only: dp
+  use slick_kinds, only: hp, wp, dims
+  use slick_phases, only: max_phases
   implicit none
   private
-  public :: particle_set, allocate_particles
+  public :: particle_set, allocate_particles, reorder_particles
 
   type :: particle_set
     integer :: count = 0
-    integer :: mobile = 0
-    real(dp), allocatable :: x(:), y(:)                !< m, centre of mass
-    real(dp), allocatable :: vx(:), vy(:)              !< m/s
-    real(dp), allocatable :: density(:)                !< kg/m3
-    real(dp), allocatable :: mass(:)                   !< kg per m of section (2D)
-    real(dp), allocatable :: smoothing_length(:)       !< m, h
-    real(dp), allocatable :: pressure(:)               !< Pa, gauge (zero at the surface)
-    real(dp), allocatable :: sound_speed(:)            !< m/s
+    integer :: moving = 0
+    integer :: first(max_phases) = 1, last(max_phases) = 0   !< each phase's particles
+    real(hp), allocatable :: pos(:, :)               !< m, centre of mass (count, dims)
+    real(wp), allocatable :: vel(:, :)               !< m/s (count, dims)
+    real(wp), allocatable :: density(:)              !< kg/m3
+    real(wp), allocatable :: mass(:)                 !< kg (per m of section in 2D)
+    real(wp), allocatable :: smoothing_length(:)     !< m, h
+    real(wp), allocatable :: pressure(:)             !< Pa, gauge (zero at the surface)
+    real(wp), allocatable :: sound_speed(:)          !< m/s
+    integer, allocatable :: phase(:)                 !< row of the phase table
+    integer, allocatable :: id(:)                    !< place in the scene as built
   end type particle_set
 
 contains
 
-  subroutine allocate_particles(particles, count, mobile)
+  !> Room for the particles of phases with `counts(p)` particles each, in that order;
+  !> the first `moving_phases` phases move.
+  subroutine allocate_particles(particles, counts, moving_phases)
     type(particle_set), intent(out) :: particles
-    integer, intent(in) :: count, mobile
-    particles%count = count
-    particles%mobile = mobile
-    allocate (particles%x(count), particles%y(count), particles%vx(count), &
-              particles%vy(count), particles%density(count), particles%mass(count), &
-              particles%smoothing_length(count), particles%pressure(count), &
-              particles%sound_speed(count))
-    particles%vx = 0.0_dp
-    particles%vy = 0.0_dp
-    particles%pressure = 0.0_dp
-    particles%sound_speed = 0.0_dp
+    integer, intent(in) :: counts(:), moving_phases
+    integer :: p, n
+    n = sum(counts)
+    particles%count = n
+    particles%moving = sum(counts(1:moving_phases))
+    do p = 1, size(counts)
+      particles%first(p) = sum(counts(1:p - 1)) + 1
+      particles%last(p) = sum(counts(1:p))
+    end do
+    allocate (particles%pos(n, dims), particles%vel(n, dims), particles%density(n), &
+              particles%mass(n), particles%smoothing_length(n), particles%pressure(n), &
+              particles%sound_speed(n), particles%phase(n), particles%id(n))
+    do p = 1, size(counts)
+      particles%phase(particles%first(p):particles%last(p)) = p
+    end do
+    particles%id = [(p, p = 1, n)]
+    particles%vel = 0.0_wp
+    particles%pressure = 0.0_wp
+    particles%sound_speed = 0.0_wp
   end subroutine allocate_particles
+
+  !> Put the particles in a new order: particle k becomes particle `rank(k)`. A rank must
+  !> keep each particle in its phase's range.
+  subroutine reorder_particles(particles, rank)
+    type(particle_set), intent(inout) :: particles
+    integer, intent(in) :: rank(:)
+    integer :: d
+    do d = 1, dims
+      particles%pos(rank, d) = particles%pos(:, d)
+      particles%vel(rank, d) = particles%vel(:, d)
+    end do
+    particles%density(rank) = particles%density
+    particles%mass(rank) = particles%mass
+    particles%smoothing_length(rank) = particles%smoothing_length
+    particles%pressure(rank) = particles%pressure
+    particles%sound_speed(rank) = particles%sound_speed
+    particles%phase(rank) = particles%phase
+    particles%id(rank) = particles%id
+  end subroutine reorder_particles
 
 end module slick_particles

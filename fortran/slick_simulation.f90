@@ -2,15 +2,16 @@
 !> lines, and the run directory with its outputs.
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
-  use slick_kinds, only: dp, i8, message_length, path_length
+  use slick_kinds, only: dp, hp, i8, message_length, path_length, precision_name
   use slick_status, only: status_ok, status_output_failed, status_interrupted
   use slick_namelist, only: read_text_file
   use slick_checkpoint, only: write_checkpoint, read_checkpoint, case_fingerprint, &
                               checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
-  use slick_case, only: case_config, write_case, fay_diameter, effective_gravity
+  use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction
+  use slick_fay, only: paper_fay_diameter
   use slick_particles, only: particle_set
-  use slick_scene, only: build_model, build_particles, build_planes
+  use slick_scene, only: build_model, build_phases, build_particles, build_planes
   use slick_equations, only: equation_of_state
   use slick_integrator, only: solver_state, start_solver, advance, integrator_id
   use slick_output, only: write_series, write_particles, write_snapshot, write_summary, &
@@ -21,7 +22,7 @@ module slick_simulation
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
-  public :: run_record, run_case, slick_diameter, time_step_limit
+  public :: run_record, run_case, slick_diameter, time_step_limit, series_names
 
   type :: run_record
     integer :: oil_particles = 0
@@ -29,7 +30,8 @@ module slick_simulation
     integer :: steps = 0
     integer :: collisions = 0
     integer :: neighbour_builds = 0          !< how often the neighbour list was rebuilt
-    real(dp), allocatable :: time(:), diameter(:), left_front(:), right_front(:)
+    !> One row per stored step, the columns of series_names.
+    real(dp), allocatable :: series(:, :)
     type(particle_set) :: particles          !< the state at the end of the run
     real(dp) :: wall_time = 0.0_dp           !< s, set-up, time loop and output
     real(dp) :: loop_time = 0.0_dp           !< s, the time loop alone
@@ -42,6 +44,12 @@ module slick_simulation
     character(len=message_length) :: warning = ''
     character(len=path_length) :: directory = ''
   end type run_record
+
+  !> The columns of series.csv: time (s), the paper's diameter D (twice the largest
+  !> distance of an oil particle from the spreading centre) and the oil's leftmost and
+  !> rightmost centres (m).
+  character(len=*), parameter :: series_names(4) = [character(len=16) :: 'time_s', &
+    'diameter_m', 'left_front_m', 'right_front_m']
 
   !> The files a finished run leaves; removed at the start so no stale set survives.
   character(len=*), parameter :: output_files(4) = &
@@ -72,18 +80,19 @@ contains
     call system_clock(clock_start, clock_rate)
 
     state%model = build_model(case)
+    state%phases = build_phases(case)
     state%planes = build_planes(case)
-    call build_particles(case, state%model, state%particles)
+    call build_particles(case, state%phases, state%particles)
     state%integrator = integrator_id(case%time%integrator)
     state%renormalise_every = case%sph%renormalise_every
     state%time_step = case%time%time_step
     state%restitution = case%boundary%restitution
     state%radius = case%boundary%particle_radius
-    state%skin = case%sph%neighbour_skin * kernel_support_factor * case%sph%smoothing_ratio &
-                 * case%scene%particle_spacing
+    state%skin = real(case%sph%neighbour_skin * kernel_support_factor &
+                      * case%sph%smoothing_ratio * case%scene%particle_spacing, kind(state%skin))
     call start_solver(state)
-    record%oil_particles = state%particles%mobile
-    record%water_particles = state%particles%count - state%particles%mobile
+    record%oil_particles = state%particles%last(1)
+    record%water_particles = state%particles%count - state%particles%last(1)
 
     record%directory = trim(case%output%output_root)//'/'//trim(case%output%run_name)
     call make_directories(record%directory, ok)
@@ -119,15 +128,13 @@ contains
 
     total_steps = max(1, ceiling(case%time%end_time / state%time_step - 1.0e-9_dp))
     rows = total_steps / case%output%series_every + 2
-    allocate (record%time(rows), record%diameter(rows), record%left_front(rows), &
-              record%right_front(rows))
+    allocate (record%series(rows, size(series_names)))
     rows = 0
     call store_row()
     if (resume) then
       call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, &
-                           total_steps, state, record%time, record%diameter, &
-                           record%left_front, record%right_front, rows, record%health, &
-                           status, message)
+                           total_steps, state, record%series, rows, record%health, status, &
+                           message)
       if (status /= status_ok) then
         call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
         return
@@ -145,8 +152,9 @@ contains
     call catch_signals()
     do while (state%step < total_steps)
       call advance(state)
-      call check_health(limits, state%particles, state%pairs, state%planes, state%time_step, &
-                        state%step, state%step * state%time_step, record%health, status, message)
+      call check_health(limits, state%phases, state%particles, state%pairs, state%planes, &
+                        state%time_step, state%step, state%step * state%time_step, &
+                        record%health, status, message)
       if (status /= status_ok) then
         message = trim(case%path)//': '//message
         exit
@@ -178,7 +186,7 @@ contains
       ! row of the step reached, for the files written now.
       call checkpoint()
       if (status /= status_ok) return
-      if (record%time(rows) < state%step * state%time_step) call store_row()
+      if (record%series(rows, 1) < state%step * state%time_step) call store_row()
     end if
     call system_clock(clock_now)
     record%loop_time = real(clock_now - loop_start, dp) / real(clock_rate, dp)
@@ -187,16 +195,15 @@ contains
     record%neighbour_builds = state%pairs%builds
 
     ! Pressure and sound speed of the final density, for the particle file.
-    call equation_of_state(state%model, state%particles)
+    call equation_of_state(state%phases, state%particles)
     record%particles = state%particles
-    record%time = record%time(1:rows)
-    record%diameter = record%diameter(1:rows)
-    record%left_front = record%left_front(1:rows)
-    record%right_front = record%right_front(1:rows)
-    record%fay_final = fay_diameter(case, record%time(rows))
+    record%series = record%series(1:rows, :)
+    record%fay_final = paper_fay_diameter(record%series(rows, 1), case%scene%column_width, &
+                                          case%scene%column_height, &
+                                          reduced_gravity_fraction(case), case%fluid%gravity)
 
-    call write_series(trim(record%directory)//'/series.csv', record%time, record%diameter, &
-                      record%left_front, record%right_front, status, message)
+    call write_series(trim(record%directory)//'/series.csv', series_names, record%series, &
+                      status, message)
     if (status == status_ok) call write_particles(trim(record%directory)//'/particles.csv', &
                                                   record%particles, status, message)
     if (status == status_ok) then
@@ -229,19 +236,19 @@ contains
       integer :: kept
       kept = rows
       if (mod(state%step, case%output%series_every) /= 0 .and. &
-          record%time(rows) == state%step * state%time_step) kept = rows - 1
+          record%series(rows, 1) == state%step * state%time_step) kept = rows - 1
       call write_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, state, &
-                            record%time(1:kept), record%diameter(1:kept), &
-                            record%left_front(1:kept), record%right_front(1:kept), &
-                            record%health, status, message)
+                            record%series(1:kept, :), record%health, status, message)
     end subroutine checkpoint
 
     subroutine store_row()
       rows = rows + 1
-      record%time(rows) = state%step * state%time_step
-      call slick_diameter(state%particles%x(1:state%particles%mobile), &
-                          case%scene%spread_centre, record%diameter(rows), &
-                          record%left_front(rows), record%right_front(rows))
+      record%series(rows, 1) = state%step * state%time_step
+      associate (p => state%particles)
+        call slick_diameter(p%pos(p%first(1):p%last(1), 1), case%scene%spread_centre, &
+                            record%series(rows, 2), record%series(rows, 3), &
+                            record%series(rows, 4))
+      end associate
     end subroutine store_row
 
     subroutine snapshot()
@@ -258,7 +265,7 @@ contains
       remaining = elapsed * real(total_steps - state%step, dp) / real(state%step, dp)
       write (output_unit, '(a,i3,a,i0,a,i0,a,f7.4,a,f7.4,a,f8.1,a,f8.1,a)') '  ', &
         nint(100.0_dp * state%step / total_steps), '%  step ', state%step, '/', total_steps, &
-        '  t = ', state%step * state%time_step, ' s  D = ', record%diameter(rows), &
+        '  t = ', state%step * state%time_step, ' s  D = ', record%series(rows, 2), &
         ' m  elapsed ', elapsed, ' s  left ', remaining, ' s'
       flush (output_unit)
     end subroutine progress_line
@@ -268,10 +275,11 @@ contains
   !> Twice the largest horizontal distance of a particle from the spreading centre, and
   !> the leftmost and rightmost particle centres, in m (paper, section 3.3).
   pure subroutine slick_diameter(x, centre, diameter, left, right)
-    real(dp), intent(in) :: x(:), centre
+    real(hp), intent(in) :: x(:)
+    real(dp), intent(in) :: centre
     real(dp), intent(out) :: diameter, left, right
-    left = minval(x)
-    right = maxval(x)
+    left = real(minval(x), dp)
+    right = real(maxval(x), dp)
     diameter = 2.0_dp * max(centre - left, right - centre)
   end subroutine slick_diameter
 
@@ -285,25 +293,22 @@ contains
     type(particle_set), intent(in) :: particles
     real(dp) :: h_min, c_max, g
     integer :: n
-    n = particles%mobile
+    n = particles%moving
     g = effective_gravity(case)
     h_min = minval(particles%smoothing_length(1:n))
     c_max = maxval(particles%sound_speed(1:n)) + sqrt(2.0_dp * g * case%scene%column_height)
     time_step_limit = case%time%cfl_number * h_min / c_max
     if (g > 0.0_dp) time_step_limit = min(time_step_limit, 0.25_dp * sqrt(h_min / g))
-    if (case%fluid%oil_viscosity > 0.0_dp .and. case%sph%laminar_viscosity) &
-      time_step_limit = min(time_step_limit, 0.125_dp * h_min**2 * case%fluid%oil_density &
-                                             / case%fluid%oil_viscosity)
+    if (largest_kinematic_viscosity(case) > 0.0_dp) time_step_limit = &
+      min(time_step_limit, 0.125_dp * h_min**2 / largest_kinematic_viscosity(case))
   end function time_step_limit
 
   !> The health limits of the case, in the solver's units.
   pure type(health_limits) function limits_of(case) result(limits)
     type(case_config), intent(in) :: case
-    limits%rest_density = case%fluid%oil_density
     limits%density_tolerance = case%checks%density_tolerance
     limits%courant_limit = case%checks%courant_limit
-    if (case%sph%laminar_viscosity) &
-      limits%kinematic_viscosity = case%fluid%oil_viscosity / case%fluid%oil_density
+    limits%kinematic_viscosity = largest_kinematic_viscosity(case)
     limits%min_neighbours = case%checks%min_neighbours
     limits%max_neighbours = case%checks%max_neighbours
     limits%min_spacing = case%checks%min_spacing_ratio * case%scene%particle_spacing
@@ -311,12 +316,23 @@ contains
     limits%check_every = case%checks%check_every
   end function limits_of
 
+  !> The largest kinematic viscosity of the moving fluids under the laminar term, m2/s
+  !> (0 without it): the viscous limit of the time step.
+  pure real(dp) function largest_kinematic_viscosity(case)
+    type(case_config), intent(in) :: case
+    largest_kinematic_viscosity = 0.0_dp
+    if (.not. case%sph%laminar_viscosity) return
+    largest_kinematic_viscosity = case%fluid%oil_viscosity / case%fluid%oil_density
+    if (case%scene%water == 'moving') largest_kinematic_viscosity = max( &
+      largest_kinematic_viscosity, case%fluid%water_viscosity / case%fluid%water_density)
+  end function largest_kinematic_viscosity
+
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(29)
+    type(summary_entry) :: entries(30)
     integer :: last, threads
-    last = size(record%time)
+    last = size(record%series, 1)
     threads = 1
     !$ threads = omp_get_max_threads()
     entries(1) = text_entry('case', case%path)
@@ -329,10 +345,10 @@ contains
     entries(7) = real_entry('time_step_s', record%time_step)
     entries(8) = real_entry('stable_time_step_s', record%stable_time_step)
     entries(9) = real_entry('max_courant', record%health%max_courant)
-    entries(10) = real_entry('end_time_s', record%time(last))
-    entries(11) = real_entry('diameter_m', record%diameter(last))
+    entries(10) = real_entry('end_time_s', record%series(last, 1))
+    entries(11) = real_entry('diameter_m', record%series(last, 2))
     entries(12) = real_entry('fay_diameter_m', record%fay_final)
-    entries(13) = real_entry('difference_m', record%fay_final - record%diameter(last))
+    entries(13) = real_entry('difference_m', record%fay_final - record%series(last, 2))
     entries(14) = real_entry('restitution', case%boundary%restitution)
     entries(15) = text_entry('gravity_model', case%fluid%gravity_model)
     entries(16) = text_entry('water', case%scene%water)
@@ -351,6 +367,7 @@ contains
     entries(27) = real_entry('min_mean_neighbours', record%health%min_mean_neighbours)
     entries(28) = real_entry('max_mean_neighbours', record%health%max_mean_neighbours)
     entries(29) = integer_entry('resumed_from_step', record%resumed_from_step)
+    entries(30) = text_entry('precision', precision_name)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

@@ -35,14 +35,14 @@ program slick_sph
     stop status, quiet=.true.
   end if
 
-  last = size(record%time)
+  last = size(record%series, 1)
   write (output_unit, '(a)') 'slick_sph: finished '//trim(path)
   write (output_unit, '(a,i0,a,i0,a)') '  particles          ', record%oil_particles, ' oil, ', &
     record%water_particles, ' water'
   write (output_unit, '(a,i0,a,es10.3,a)') '  steps              ', record%steps, ' of ', &
     case%time%time_step, ' s'
-  write (output_unit, '(a,f10.4,a)') '  end time           ', record%time(last), ' s'
-  write (output_unit, '(a,f10.4,a)') '  diameter (SPH)     ', record%diameter(last), ' m'
+  write (output_unit, '(a,f10.4,a)') '  end time           ', record%series(last, 1), ' s'
+  write (output_unit, '(a,f10.4,a)') '  diameter (SPH)     ', record%series(last, 2), ' m'
   write (output_unit, '(a,f10.4,a)') '  diameter (Fay)     ', record%fay_final, ' m'
   write (output_unit, '(a,f10.3,a)') '  wall time          ', record%wall_time, ' s'
   write (output_unit, '(a,f10.3,a)') '  time loop          ', record%loop_time, ' s'

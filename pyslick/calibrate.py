@@ -11,7 +11,7 @@ from typing import Any
 from scipy.optimize import brentq
 
 from .case import Case
-from .errors import PyslickError
+from .errors import STATUS_NO_BRACKET, PyslickError
 from .result import Result, load_result
 from .sweep import is_finished, run_name, variant
 
@@ -19,7 +19,7 @@ from .sweep import is_finished, run_name, variant
 class CalibrationError(PyslickError, ValueError):
     """No CR in [0, 1] reaches the target."""
 
-    status = 8
+    status = STATUS_NO_BRACKET
 
 
 @dataclass

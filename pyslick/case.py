@@ -61,17 +61,26 @@ def effective_case(path: str | os.PathLike[str], label: str | None = None) -> f9
 
 
 @functools.lru_cache(maxsize=1)
+def _variable_table() -> tuple[tuple[str, str, str, bool], ...]:
+    """(group, name, kind, changes no result) of every case variable, from the solver's
+    one table of them (fortran/slick_case.fypp)."""
+    api = _api()
+    rows = []
+    for k in range(1, int(api.variable_table_size()) + 1):
+        group, name, kind, free = api.variable_entry(k)
+        rows.append((_text(group), _text(name), _text(kind), bool(free)))
+    return tuple(rows)
+
+
 def case_variables() -> dict[str, str]:
     """Map of every case variable to its namelist group, as the solver knows them."""
-    with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
-        empty = Path(scratch) / "empty.nml"
-        empty.write_text("")
-        defaults = effective_case(empty, "defaults")
-    return {name: group for group, values in defaults.items() for name in values}
+    return {name: group for group, name, _, _ in _variable_table()}
 
 
-#: Overrides that do not change a run's results, and so not its directory either.
-UNNAMED = {"run_name", "progress", "checkpoint_every"}
+def result_free_variables() -> frozenset[str]:
+    """The variables that change no result (run_name, progress, ...): they do not rename
+    a run directory, and a resumed or reused run may differ in them."""
+    return frozenset(name for _, name, _, free in _variable_table() if free)
 
 
 def _plain_value(value: Any) -> bool:
@@ -127,7 +136,7 @@ class Case:
             if known[name] not in groups:
                 groups[known[name]] = {}
             groups[known[name]][name] = value
-            if name not in UNNAMED:
+            if name not in result_free_variables():
                 # A directory name from any value: no separators, blanks or control bytes.
                 suffix.append(re.sub(r"[^A-Za-z0-9._+-]", "_", f"{key}{value}"))
         base = str(self.groups.get("output", {}).get("run_name", "") or self.name)

@@ -2,15 +2,30 @@
 
 from __future__ import annotations
 
-# Exit statuses shared with the slick_sph executable (fortran/slick_status.f90).
-STATUS_OK = 0
-STATUS_USAGE = 2
-STATUS_MISSING_FILE = 3
-STATUS_BAD_SYNTAX = 4
-STATUS_BAD_VALUE = 5
-STATUS_OUTPUT_FAILED = 6
-STATUS_UNSTABLE = 7
-STATUS_INTERRUPTED = 9
+
+def _status_table() -> dict[str, tuple[int, str]]:
+    """name -> (exit status, meaning), from the solver's one table (fortran/slick_status.f90)."""
+    from . import _slick
+
+    api = _slick.slick_api
+    table = {}
+    for k in range(1, int(api.status_table_size()) + 1):
+        code, name, meaning = api.status_entry(k)
+        table[name.decode().strip()] = (int(code), meaning.decode().strip())
+    return table
+
+
+#: Every exit status of slick_sph by name: (code, meaning).
+STATUSES = _status_table()
+STATUS_OK = STATUSES["ok"][0]
+STATUS_USAGE = STATUSES["usage"][0]
+STATUS_MISSING_FILE = STATUSES["missing_file"][0]
+STATUS_BAD_SYNTAX = STATUSES["bad_syntax"][0]
+STATUS_BAD_VALUE = STATUSES["bad_value"][0]
+STATUS_OUTPUT_FAILED = STATUSES["output_failed"][0]
+STATUS_UNSTABLE = STATUSES["unstable"][0]
+STATUS_NO_BRACKET = STATUSES["no_bracket"][0]
+STATUS_INTERRUPTED = STATUSES["interrupted"][0]
 
 
 class PyslickError(Exception):

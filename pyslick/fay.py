@@ -6,8 +6,10 @@ surface tension in N/m. The axisymmetric laws give the radius r of a circular sl
 one-dimensional laws give the half-length l of a slick spreading in a channel. Diameters
 are 2 r (or 2 l).
 
-Coefficients (Fay 1971): gravity-inertial k1 = 1.14 (axisymmetric) and 1.5 (1D);
-gravity-viscous k2 = 1.45 and 1.5; surface tension-viscous k3 = 2.30 and 1.33.
+The laws and their coefficients (Fay 1971: gravity-inertial k1 = 1.14 axisymmetric and
+1.5 one-dimensional, gravity-viscous k2 = 1.45 and 1.5, surface tension-viscous k3 = 2.30
+and 1.33) are written once, in the solver (fortran/slick_fay.f90); these functions call
+them, so that the solver's summary and Python agree to the last bit.
 """
 
 from __future__ import annotations
@@ -17,14 +19,32 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-K1_AXISYMMETRIC = 1.14
-K1_LINEAR = 1.5
-K2_AXISYMMETRIC = 1.45
-K2_LINEAR = 1.5
-K3_AXISYMMETRIC = 2.30
-K3_LINEAR = 1.33
-
 STANDARD_GRAVITY = 9.81
+
+_GRAVITY_INERTIAL, _GRAVITY_VISCOUS, _SURFACE_TENSION = 1, 2, 3
+
+
+def _radius(law: int, axisymmetric: bool, time: ArrayLike, amount: float = 0.0,
+            delta: float = 0.0, gravity: float = STANDARD_GRAVITY, nu: float = 0.0,
+            sigma: float = 0.0, water_density: float = 0.0) -> np.ndarray:
+    from . import _slick
+
+    t = np.asarray(time, dtype=float)
+    flat = np.ascontiguousarray(t.ravel())
+    r, _ = _slick.slick_api.fay_radii(law, int(axisymmetric), flat, amount, delta, gravity, nu,
+                                      sigma, water_density)
+    return np.asarray(r).reshape(t.shape)
+
+
+def coefficient(law: str, axisymmetric: bool = True) -> float:
+    """Fay's coefficient of `law` ('gravity_inertial', 'gravity_viscous' or
+    'surface_tension'), as the solver has it."""
+    from . import _slick
+
+    number = {"gravity_inertial": _GRAVITY_INERTIAL, "gravity_viscous": _GRAVITY_VISCOUS,
+              "surface_tension": _SURFACE_TENSION}[law]
+    return float(_slick.slick_api.fay_radii(number, int(axisymmetric), np.zeros(1), 0.0, 0.0,
+                                            0.0, 0.0, 0.0, 0.0)[1])
 
 
 def buoyancy_fraction(oil_density: float, water_density: float) -> float:
@@ -50,10 +70,7 @@ def gravity_inertial_radius(time: ArrayLike, volume: float, oil_density: float,
                             axisymmetric: bool = True) -> np.ndarray:
     """r = k1 (Delta g V t^2)^(1/4), or the 1D l = k1 (Delta g A t^2)^(1/3), in m."""
     delta = buoyancy_fraction(oil_density, water_density)
-    t = np.asarray(time, dtype=float)
-    if axisymmetric:
-        return K1_AXISYMMETRIC * (delta * gravity * volume * t**2) ** 0.25
-    return K1_LINEAR * (delta * gravity * volume * t**2) ** (1.0 / 3.0)
+    return _radius(_GRAVITY_INERTIAL, axisymmetric, time, volume, delta, gravity)
 
 
 def gravity_inertial_diameter(time: ArrayLike, volume: float, oil_density: float,
@@ -72,20 +89,16 @@ def gravity_viscous_radius(time: ArrayLike, volume: float, oil_density: float,
     l = k2 (Delta g A^2 t^(3/2) / nu^(1/2))^(1/4), in m; nu is the water's kinematic
     viscosity in m2/s."""
     delta = buoyancy_fraction(oil_density, water_density)
-    t = np.asarray(time, dtype=float)
-    group = delta * gravity * volume**2 * t**1.5 / math.sqrt(kinematic_viscosity)
-    if axisymmetric:
-        return K2_AXISYMMETRIC * group ** (1.0 / 6.0)
-    return K2_LINEAR * group**0.25
+    return _radius(_GRAVITY_VISCOUS, axisymmetric, time, volume, delta, gravity,
+                   kinematic_viscosity)
 
 
 def surface_tension_radius(time: ArrayLike, surface_tension: float, water_density: float,
                            kinematic_viscosity: float, axisymmetric: bool = True) -> np.ndarray:
     """r = k3 (sigma^2 t^3 / (rho_w^2 nu))^(1/4), in m (the same form in 1D with k3 =
     1.33); sigma is the net spreading coefficient in N/m."""
-    t = np.asarray(time, dtype=float)
-    group = (surface_tension**2 * t**3 / (water_density**2 * kinematic_viscosity)) ** 0.25
-    return (K3_AXISYMMETRIC if axisymmetric else K3_LINEAR) * group
+    return _radius(_SURFACE_TENSION, axisymmetric, time, nu=kinematic_viscosity,
+                   sigma=surface_tension, water_density=water_density)
 
 
 def inertial_viscous_transition(volume: float, oil_density: float, water_density: float,
@@ -93,9 +106,11 @@ def inertial_viscous_transition(volume: float, oil_density: float, water_density
                                 gravity: float = STANDARD_GRAVITY) -> float:
     """Time where the axisymmetric gravity-inertial and gravity-viscous radii meet, s:
     t1 = (k2/k1)^4 (V / (g Delta nu))^(1/3)."""
+    from . import _slick
+
     delta = buoyancy_fraction(oil_density, water_density)
-    return (K2_AXISYMMETRIC / K1_AXISYMMETRIC) ** 4 * (
-        volume / (gravity * delta * kinematic_viscosity)) ** (1.0 / 3.0)
+    return float(_slick.slick_api.fay_transitions(volume, delta, gravity, kinematic_viscosity,
+                                                  1.0, 1.0)[0])
 
 
 def viscous_tension_transition(volume: float, oil_density: float, water_density: float,
@@ -104,7 +119,8 @@ def viscous_tension_transition(volume: float, oil_density: float, water_density:
     """Time where the axisymmetric gravity-viscous and surface tension-viscous radii
     meet, s: equating the two laws gives
     t2 = (k2/k3)^2 (Delta g V^2)^(1/3) rho_w nu^(1/3) / sigma."""
+    from . import _slick
+
     delta = buoyancy_fraction(oil_density, water_density)
-    return ((K2_AXISYMMETRIC / K3_AXISYMMETRIC) ** 2
-            * (delta * gravity * volume**2) ** (1.0 / 3.0)
-            * water_density * kinematic_viscosity ** (1.0 / 3.0) / surface_tension)
+    return float(_slick.slick_api.fay_transitions(volume, delta, gravity, kinematic_viscosity,
+                                                  surface_tension, water_density)[1])

@@ -47,7 +47,7 @@ def continue_with_fay(result: Result, until: float = 3.0 * 3600.0, points: int =
     t_f, d_f = float(result.time[-1]), result.diameter_final
     delta = fay.buoyancy_fraction(**props)
     # Invert the gravity-viscous law for the time at which it gives radius d_f / 2.
-    tau_0 = ((d_f / 2 / fay.K2_AXISYMMETRIC) ** 6 * np.sqrt(nu) / (delta * g * volume**2)) ** (2 / 3)
+    tau_0 = ((d_f / 2 / fay.coefficient("gravity_viscous")) ** 6 * np.sqrt(nu) / (delta * g * volume**2)) ** (2 / 3)
     tau_tension = fay.viscous_tension_transition(volume, kinematic_viscosity=nu, gravity=g,
                                                  surface_tension=spreading_coefficient, **props)
     time = np.geomspace(t_f, max(until, t_f * 1.001), points)

@@ -13,8 +13,10 @@ import numpy as np
 
 from .errors import OutputError
 
-#: Columns of particles.csv, in order.
-PARTICLE_FIELDS = ("x", "y", "vx", "vy", "density", "pressure", "smoothing_length", "mass")
+#: Columns of particles.csv, in order (fixed: 1 for a fixed particle; phase: its row of
+#: the phase table, 1 the oil).
+PARTICLE_FIELDS = ("x", "y", "vx", "vy", "density", "pressure", "smoothing_length", "mass",
+                   "fixed", "phase")
 
 
 @dataclass

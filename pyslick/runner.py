@@ -9,7 +9,7 @@ from typing import Any
 
 from .case import Case, _api, _c_text, _text
 from .errors import CaseError, error_for_status
-from .result import PARTICLE_FIELDS, Result, load_result
+from .result import Result, load_result
 
 
 def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: int | None = None,
@@ -40,17 +40,10 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         # The solver checks the run name; the scratch file only needs a name of its own.
         path = case.write(Path(scratch) / f"{case.name.replace('/', '_')}.nml")
-        status, message = api.run(_c_text(path), _c_text(case.label), int(quiet), int(resume))
+        # The solver runs without the GIL (f2py threadsafe): other threads go on.
+        status, message, directory = api.run(_c_text(path), _c_text(case.label), int(quiet),
+                                             int(resume))
     if status != 0:
         raise error_for_status(int(status), _text(message))
-
-    rows, count, _, _ = api.result_sizes()
-    time, diameter, left, right = api.result_series(rows)
-    state = api.result_particles(count)
-    directory, _ = api.result_directory()
-    # Scalars and the effective case come from the files the solver just wrote; the arrays
-    # come from memory, so a test can compare them with what the executable writes.
-    stored = load_result(_text(directory))
-    stored.time, stored.diameter, stored.left_front, stored.right_front = time, diameter, left, right
-    stored.particles = dict(zip(PARTICLE_FIELDS, state))
-    return stored
+    # The files are the one way results come back: the same as the executable's.
+    return load_result(_text(directory))

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 from . import paper
-from .case import Case, effective_case
+from .case import Case, effective_case, result_free_variables
 from .result import Result, load_result
 
 
@@ -60,13 +60,14 @@ def is_finished(case: Case, directory: Path) -> bool:
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         wanted = effective_case(case.write(Path(scratch) / "wanted.nml"), case.label)
     stored = f90nml.read(directory / "case.nml")
-    for values in (wanted, stored):
-        values["output"].pop("progress", None)
     return _plain(wanted) == _plain(stored)
 
 
 def _plain(namelist) -> dict:
-    return {group: {k: (v.strip() if isinstance(v, str) else v) for k, v in values.items()}
+    """The values of a namelist that decide its results."""
+    free = result_free_variables()
+    return {group: {k: (v.strip() if isinstance(v, str) else v) for k, v in values.items()
+                    if k not in free}
             for group, values in namelist.items()}
 
 

@@ -41,6 +41,26 @@ def api():
 
 
 @pytest.fixture(scope="session")
+def probes():
+    """The solver's parts one at a time (fortran/slick_probes.f90)."""
+    from pyslick import _probes
+
+    return _probes.slick_probes
+
+
+@pytest.fixture(scope="session")
+def precision() -> str:
+    """The build's precision: 'double', 'single' or 'mixed'."""
+    from pyslick import _slick
+
+    return _slick.slick_api.build_info()[0].decode().strip()
+
+
+#: Relative round-off of the particle fields in each precision.
+FIELD_EPSILON = {"double": 2.2e-16, "single": 1.2e-7, "mixed": 1.2e-7}
+
+
+@pytest.fixture(scope="session")
 def executable() -> Path:
     if not EXECUTABLE.is_file():
         pytest.fail(f"{EXECUTABLE} is missing: run scripts/setup.sh first")

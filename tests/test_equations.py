@@ -34,18 +34,20 @@ def random_cloud(n=400, spacing=0.02, seed=5):
     return x, y, vx, vy, mass, density, h
 
 
-def rates(api, case, cloud, mobile=None, renormalise=0):
+def rates(probes, case, cloud, phase=None, renormalise=0):
+    """The solver's rates (slick_probes); phase[k] is particle k's row of the case's phase
+    table (1 the oil, 2 the case's water), in blocks of increasing phase."""
     x, y, vx, vy, mass, density, h = cloud
-    mobile = x.size if mobile is None else mobile
+    phase = np.ones(x.size, dtype=np.int32) if phase is None else np.asarray(phase, np.int32)
     rho = np.array(density, order="F")
-    p, drho, ax, ay, dh, status, message = api.sph_rates(
-        str(case), mobile, renormalise, x, y, vx, vy, mass, rho, h)
+    p, drho, ax, ay, dh, status, message = probes.sph_rates(
+        str(case), phase, renormalise, x, y, vx, vy, mass, rho, h)
     assert status == 0, message
     return p, drho, ax, ay, dh, rho
 
 
 @pytest.mark.parametrize("viscosity", [".false.", ".true."])
-def test_pair_sums_conserve_linear_momentum(api, tmp_path, viscosity):
+def test_pair_sums_conserve_linear_momentum(probes, tmp_path, viscosity):
     case = write_case(tmp_path, CONSERVATIVE.format(gradient="symmetric", viscosity=viscosity))
     cloud = random_cloud()
     if viscosity == ".true.":
@@ -53,7 +55,7 @@ def test_pair_sums_conserve_linear_momentum(api, tmp_path, viscosity):
         # densities are equal (it carries m_b / rho_b): test it so.
         cloud = cloud[:4] + (np.full(cloud[0].size, 0.34), np.full(cloud[0].size, 850.0),
                              cloud[6])
-    _, _, ax, ay, _, _ = rates(api, case, cloud)
+    _, _, ax, ay, _, _ = rates(probes, case, cloud)
     mass = cloud[4]
     scale = np.sum(mass * np.hypot(ax, ay))
     assert abs(np.sum(mass * ax)) < 1e-12 * scale
@@ -61,7 +63,7 @@ def test_pair_sums_conserve_linear_momentum(api, tmp_path, viscosity):
     assert scale > 0
 
 
-def test_cspm_correction_divides_by_the_kernel_moment(api, tmp_path):
+def test_cspm_correction_divides_by_the_kernel_moment(probes, tmp_path):
     # Inside a uniform lattice the moments are 1 and CSPM equals Eq. 2; where the support
     # is cut (the lattice's edges) the corrected pressure force is the plain one divided
     # by a moment below 1, hence larger, with the same direction.
@@ -74,8 +76,8 @@ def test_cspm_correction_divides_by_the_kernel_moment(api, tmp_path):
                        "plain.nml")
     cspm = write_case(tmp_path, CONSERVATIVE.format(gradient="cspm", viscosity=".false."),
                       "cspm.nml")
-    _, _, ax0, ay0, _, _ = rates(api, plain, cloud)
-    _, _, ax1, ay1, _, _ = rates(api, cspm, cloud)
+    _, _, ax0, ay0, _, _ = rates(probes, plain, cloud)
+    _, _, ax1, ay1, _, _ = rates(probes, cspm, cloud)
     inner = (x > x.min() + 0.07) & (x < x.max() - 0.07) & (y > y.min() + 0.07) & \
             (y < y.max() - 0.07)
     scale = np.abs(ax0).max()
@@ -85,16 +87,16 @@ def test_cspm_correction_divides_by_the_kernel_moment(api, tmp_path):
     assert np.all(ratio > 1.0) and np.all(ratio <= 1 / 0.25 + 1e-12)
 
 
-def test_continuity_of_uniform_motion_is_zero(api, tmp_path):
+def test_continuity_of_uniform_motion_is_zero(probes, tmp_path):
     case = write_case(tmp_path, CONSERVATIVE.format(gradient="cspm", viscosity=".true."))
     x, y, _, _, mass, density, h = random_cloud()
     vx, vy = np.full(x.size, 1.5), np.full(x.size, -0.5)
-    _, drho, ax, ay, dh, _ = rates(api, case, (x, y, vx, vy, mass, density, h))
+    _, drho, ax, ay, dh, _ = rates(probes, case, (x, y, vx, vy, mass, density, h))
     assert np.allclose(drho, 0.0, atol=1e-9)
     assert np.allclose(dh, 0.0, atol=1e-12)
 
 
-def test_renormalised_density_of_a_uniform_lattice(api, tmp_path):
+def test_renormalised_density_of_a_uniform_lattice(probes, tmp_path):
     # Eq. 4 returns the density of a uniform field unchanged, at the edges too.
     case = write_case(tmp_path, CONSERVATIVE.format(gradient="cspm", viscosity=".false."))
     gx, gy = np.meshgrid(np.arange(15) * 0.02, np.arange(15) * 0.02)
@@ -102,7 +104,7 @@ def test_renormalised_density_of_a_uniform_lattice(api, tmp_path):
     n = x.size
     density = np.full(n, 900.0)
     cloud = (x, y, np.zeros(n), np.zeros(n), density * 0.02**2, density, np.full(n, 0.026))
-    *_, rho = rates(api, case, cloud, renormalise=1)
+    *_, rho = rates(probes, case, cloud, renormalise=1)
     assert np.allclose(rho, 900.0, rtol=1e-13)
 
 
@@ -153,3 +155,74 @@ def test_column_at_rest_stays_at_rest_with_hydrostatic_pressure(executable, tmp_
     row_depth = 0.4 - (np.arange(20) + 0.5) * 0.02
     row_density = 850.0 * (1 + 850.0 * 9.81 * row_depth / 0.85e5) ** (1 / 7)
     assert p["mass"].sum() == pytest.approx(20 * np.sum(row_density) * 0.02**2, rel=1e-13)
+
+
+# ---- The pair loops against the rates written out pair by pair (sph_reference). ----
+
+VARIANT = """
+&scene water = '{water}' /
+&fluid oil_density = 850.0, oil_viscosity = 3.32e-3, water_viscosity = 1.0e-3 /
+&sph pressure_gradient = '{gradient}', laminar_viscosity = {laminar}, av_beta = 0.5 /
+&time end_time = 1.0 /
+"""
+
+
+def layered_cloud(n_side=16, spacing=0.02, seed=11, second_rows=0):
+    """A jittered lattice; its lowest `second_rows` rows form the second phase."""
+    rng = np.random.default_rng(seed)
+    gx, gy = np.meshgrid(np.arange(n_side), np.arange(n_side))
+    x = (gx.ravel() + rng.uniform(-0.25, 0.25, gx.size)) * spacing + 5.0
+    y = (gy.ravel() + rng.uniform(-0.25, 0.25, gx.size)) * spacing + 0.2
+    second = gy.ravel() < second_rows
+    order = np.argsort(second, kind="stable")       # phase 1 first, then phase 2
+    x, y, second = x[order], y[order], second[order]
+    count = x.size
+    rest = np.where(second, 1000.0, 850.0)
+    vx, vy = rng.normal(0, 0.5, (2, count))
+    density = rest * (1 + rng.uniform(-0.01, 0.02, count))
+    mass = density * spacing**2
+    h = 1.3 * spacing * (1 + rng.uniform(-0.1, 0.1, count))
+    return (x, y, vx, vy, mass, density, h), np.where(second, 2, 1).astype(np.int32)
+
+
+@pytest.mark.parametrize("water", ["static", "moving"])
+@pytest.mark.parametrize("gradient", ["cspm", "symmetric"])
+@pytest.mark.parametrize("laminar", [".true.", ".false."])
+@pytest.mark.parametrize("renormalise", [0, 1])
+def test_pair_loops_match_brute_force(probes, precision, tmp_path, water, gradient, laminar,
+                                      renormalise):
+    # Every loop variant: one fluid, fixed partners (still water) or a second fluid
+    # (moving water), with and without the CSPM moments and the laminar term.
+    from conftest import FIELD_EPSILON
+    from sph_reference import rates as reference
+
+    case = write_case(tmp_path, VARIANT.format(water=water, gradient=gradient, laminar=laminar))
+    cloud, phase = layered_cloud(second_rows=5)
+    moves = np.array([False, True, water == "moving"])
+    got = rates(probes, case, cloud, phase, renormalise)
+    expected = reference(cloud, phase, moves, np.array([0, 850.0, 1000.0]),
+                         np.array([0, 3.32e-3, 1.0e-3]), beta=0.5, cspm=gradient == "cspm",
+                         laminar=laminar == ".true.", renormalise=bool(renormalise))
+    moving = moves[phase]
+    tolerance = 1e3 * FIELD_EPSILON[precision]
+    for name, a, b in zip(["pressure", "drho", "ax", "ay", "dh", "density"], got, expected):
+        scale = np.abs(b[moving]).max()
+        assert scale > 0, name
+        assert np.allclose(a[moving], b[moving], rtol=tolerance, atol=tolerance * scale), name
+    # Fixed particles receive nothing.
+    assert np.all(got[1][~moving] == 0) and np.all(got[2][~moving] == 0)
+
+
+def test_two_fluids_conserve_momentum_across_the_interface(probes, tmp_path):
+    # Without gravity and walls, the volume forms across the oil-water interface are
+    # antisymmetric like Eq. 2's: total momentum is conserved (densities differ by 15 %).
+    case = write_case(tmp_path, VARIANT.format(water="moving", gradient="symmetric",
+                                               laminar=".true.").replace(
+        "&time", "&fluid gravity = 0.0 /\n&time"))
+    cloud, phase = layered_cloud(second_rows=6, seed=3)
+    _, drho, ax, ay, _, _ = rates(probes, case, cloud, phase)
+    mass = cloud[4]
+    scale = np.sum(mass * np.hypot(ax, ay))
+    assert scale > 0
+    assert abs(np.sum(mass * ax)) < 1e-12 * scale
+    assert abs(np.sum(mass * ay)) < 1e-12 * scale

@@ -1,0 +1,21 @@
+!> The constants of the SPH discretisation a run uses, resolved from the case once before
+!> the time loop; the materials are in the phase table (slick_phases).
+module slick_model
+  use slick_kinds, only: dp, wp
+  implicit none
+  private
+  public :: sph_model
+
+  type :: sph_model
+    integer :: kernel = 1                     !< slick_kernels' identifier
+    real(wp) :: av_alpha = 0.3_wp             !< Eq. 6
+    real(wp) :: av_beta = 0.0_wp              !< Eq. 6
+    real(wp) :: av_epsilon = 0.01_wp          !< Eq. 6 denominator |x|^2 + epsilon h^2
+    real(wp) :: moment_floor = 0.25_wp        !< smallest CSPM moment divided by
+    real(dp) :: gravity = 9.81_dp             !< m/s2, acting in -y
+    logical :: cspm_gradient = .true.         !< divide the pressure term by the moments
+    logical :: laminar_viscosity = .true.     !< the viscous term of Eq. 2
+    logical :: variable_smoothing = .true.    !< Eq. 5
+  end type sph_model
+
+end module slick_model

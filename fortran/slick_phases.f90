@@ -1,0 +1,82 @@
+!> Phases: every particle belongs to one, and the phase table gives each its material
+!> (rest density, Tait equation of state, viscosity), whether it moves, and how it
+!> interacts with every other phase.
+!>
+!> Three interactions cover the scenes: two particles of one fluid (the paper's
+!> equations), of two fluids (the multiphase forms, which do not mix the densities of
+!> the phases), and a moving particle with a fixed one (a boundary: the fixed particle
+!> takes the moving one's pressure). Each has its own pair list and its own pair loop
+!> (slick_pair_loops), chosen from this table before the time loop. A new phase is a new
+!> row; a new kind of interaction is a new constant, a pair loop and a line in
+!> interaction_of.
+module slick_phases
+  use slick_kinds, only: dp
+  implicit none
+  private
+  public :: phase_table, max_phases, add_phase, interaction_of
+  public :: interaction_none, interaction_same_fluid, interaction_other_fluid
+  public :: interaction_boundary, interaction_count, interaction_names, partner_receives
+
+  integer, parameter :: max_phases = 4
+  integer, parameter :: interaction_none = 0
+  integer, parameter :: interaction_same_fluid = 1
+  integer, parameter :: interaction_other_fluid = 2
+  integer, parameter :: interaction_boundary = 3
+  integer, parameter :: interaction_count = 3
+  character(len=*), parameter :: interaction_names(interaction_count) = &
+    [character(len=11) :: 'same fluid', 'other fluid', 'boundary']
+  !> Whether the second particle of a pair receives its share (a fixed one does not).
+  logical, parameter :: partner_receives(interaction_count) = [.true., .true., .false.]
+
+  type :: phase_table
+    integer :: count = 0
+    character(len=16) :: name(max_phases) = ''
+    logical :: moves(max_phases) = .false.
+    real(dp) :: rest_density(max_phases) = 0.0_dp   !< kg/m3, rho0 of the Tait EOS
+    real(dp) :: eos_b(max_phases) = 0.0_dp          !< Pa
+    real(dp) :: eos_gamma(max_phases) = 7.0_dp
+    real(dp) :: viscosity(max_phases) = 0.0_dp      !< Pa s, dynamic
+    !> interaction(p, q): how a particle of phase p is acted on by one of phase q.
+    integer :: interaction(max_phases, max_phases) = interaction_none
+  end type phase_table
+
+contains
+
+  !> Append a phase and set its interactions with the phases already there. Moving
+  !> phases must come before fixed ones (the particles are stored in that order).
+  pure subroutine add_phase(table, name, moves, rest_density, eos_b, eos_gamma, viscosity)
+    type(phase_table), intent(inout) :: table
+    character(len=*), intent(in) :: name
+    logical, intent(in) :: moves
+    real(dp), intent(in) :: rest_density, eos_b, eos_gamma, viscosity
+    integer :: p, q
+    table%count = table%count + 1
+    p = table%count
+    table%name(p) = name
+    table%moves(p) = moves
+    table%rest_density(p) = rest_density
+    table%eos_b(p) = eos_b
+    table%eos_gamma(p) = eos_gamma
+    table%viscosity(p) = viscosity
+    do q = 1, p
+      table%interaction(p, q) = interaction_of(table%moves(p), table%moves(q), p == q)
+      table%interaction(q, p) = interaction_of(table%moves(q), table%moves(p), p == q)
+    end do
+  end subroutine add_phase
+
+  !> How a particle of a phase that moves (or not) is acted on by one of a phase that
+  !> moves (or not); `same` when both are of one phase.
+  pure integer function interaction_of(receiver_moves, partner_moves, same)
+    logical, intent(in) :: receiver_moves, partner_moves, same
+    if (.not. receiver_moves) then
+      interaction_of = interaction_none
+    else if (.not. partner_moves) then
+      interaction_of = interaction_boundary
+    else if (same) then
+      interaction_of = interaction_same_fluid
+    else
+      interaction_of = interaction_other_fluid
+    end if
+  end function interaction_of
+
+end module slick_phases

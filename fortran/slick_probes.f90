@@ -1,0 +1,181 @@
+!> Test probes, the only module f2py reads for pyslick._probes: the solver's parts one at
+!> a time (kernels, neighbour search, collisions, the SPH rates) on arrays given from
+!> Python, so that tests can hold them against brute force and analytic values. Arrays
+!> cross in double precision and are converted to the build's kinds here.
+module slick_probes
+  use, intrinsic :: iso_c_binding, only: c_double, c_int
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
+  use slick_kinds, only: dp, hp, wp, dims
+  use slick_status, only: status_ok, status_bad_value
+  use slick_case, only: case_config, read_case
+  use slick_kernels, only: kernel_value, kernel_derivative, kernel_on_pairs, &
+                           kernel_support_factor
+  use slick_phases, only: phase_table, add_phase, interaction_count
+  use slick_neighbours, only: pair_list, find_pairs
+  use slick_boundary, only: make_planes, plane_set, collide_with_planes
+  use slick_particles, only: particle_set, allocate_particles
+  use slick_model, only: sph_model
+  use slick_scene, only: build_model, build_phases
+  use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
+                             equation_of_state, compute_rates
+  implicit none
+
+contains
+
+  !> W and dW/dr of kernel `kind` (1 cubic spline, 2 Wendland C2) in `dimensions`
+  !> dimensions, by the reference formulas (slick_kernels' kernel_value and
+  !> kernel_derivative).
+  subroutine kernel_values(kind, dimensions, n, r, h, w, dwdr)
+    integer(c_int), intent(in) :: kind, dimensions, n
+    real(c_double), intent(in) :: r(n), h
+    real(c_double), intent(out) :: w(n), dwdr(n)
+    w = kernel_value(int(kind), int(dimensions), real(r, dp), real(h, dp))
+    dwdr = kernel_derivative(int(kind), int(dimensions), real(r, dp), real(h, dp))
+  end subroutine kernel_values
+
+  !> W and (dW/dr)/r by the solver's own branch-free loop (kernel_on_pairs), in the
+  !> build's precision, for pairs at distance r with mean smoothing length h.
+  subroutine kernel_pairs(kind, dimensions, n, r, h, w, gradient)
+    integer(c_int), intent(in) :: kind, dimensions, n
+    real(c_double), intent(in) :: r(n), h(n)
+    real(c_double), intent(out) :: w(n), gradient(n)
+    real(wp) :: w_solver(n), gradient_solver(n)
+    call kernel_on_pairs(int(kind), int(dimensions), real(r, wp), real(h, wp), w_solver, &
+                         gradient_solver)
+    w = w_solver
+    gradient = gradient_solver
+  end subroutine kernel_pairs
+
+  !> Pairs closer than the mean support of the two particles plus `skin`, from the cell
+  !> list: particles 1..moving move (one phase), the rest are fixed (another). The pairs
+  !> of two moving particles come first, then those with a fixed one. count may exceed
+  !> capacity, in which case only the first capacity pairs are returned; non-finite
+  !> positions or supports <= 0 give count = -1. `column` is each particle's cell column
+  !> (band) at the build, `bands` their number.
+  subroutine neighbour_pairs(n, x, y, support, skin, moving, capacity, count, first, second, &
+                             column, bands)
+    integer(c_int), intent(in) :: n, moving, capacity
+    real(c_double), intent(in) :: x(n), y(n), support(n), skin
+    integer(c_int), intent(out) :: count, first(capacity), second(capacity), column(n), bands
+    type(pair_list) :: pairs
+    type(phase_table) :: phases
+    integer :: kind, kept, phase(n)
+    real(hp) :: pos(n, dims)
+    first = 0
+    second = 0
+    column = 0
+    bands = 0
+    count = -1
+    if (.not. all(ieee_is_finite(x) .and. ieee_is_finite(y)) .or. any(support <= 0.0_dp) &
+        .or. .not. all(ieee_is_finite(support)) .or. dims /= 2) return
+    call add_phase(phases, 'moving', .true., 1.0_dp, 1.0_dp, 7.0_dp, 0.0_dp)
+    call add_phase(phases, 'fixed', .false., 1.0_dp, 1.0_dp, 7.0_dp, 0.0_dp)
+    phase = 1
+    phase(moving + 1:) = 2
+    pos(:, 1) = real(x, hp)
+    pos(:, 2) = real(y, hp)
+    call find_pairs(pos, real(support, wp), real(skin, wp), int(moving), phase, phases, pairs)
+    count = 0
+    do kind = 1, interaction_count
+      associate (b => pairs%block(kind))
+        kept = max(0, min(b%count, int(capacity) - count))
+        first(count + 1:count + kept) = b%i(1:kept)
+        second(count + 1:count + kept) = b%j(1:kept)
+        count = count + b%count
+      end associate
+    end do
+    bands = pairs%bands
+    ! Cells are numbered with x slowest: a column's cells stand together.
+    column = (pairs%cell_of - 1) / product(pairs%cells(2:)) + 1
+
+  end subroutine neighbour_pairs
+
+  !> Eqs. 7-8 for particles against planes through (px, py) with normals (nx, ny).
+  subroutine collide(n, x, y, vx, vy, planes, px, py, nx, ny, restitution, radius, collisions)
+    integer(c_int), intent(in) :: n, planes
+    real(c_double), intent(inout) :: x(n), y(n), vx(n), vy(n)
+    real(c_double), intent(in) :: px(planes), py(planes), nx(planes), ny(planes)
+    real(c_double), intent(in) :: restitution, radius
+    integer(c_int), intent(out) :: collisions
+    type(plane_set) :: set
+    integer :: impacts
+    real(hp) :: pos(n, dims)
+    real(wp) :: vel(n, dims)
+    set = make_planes(reshape([px, py], [int(planes), dims]), &
+                      reshape([nx, ny], [int(planes), dims]))
+    pos(:, 1) = real(x, hp)
+    pos(:, 2) = real(y, hp)
+    vel(:, 1) = real(vx, wp)
+    vel(:, 2) = real(vy, wp)
+    call collide_with_planes(set, restitution, radius, pos, vel, impacts)
+    x = pos(:, 1)
+    y = pos(:, 2)
+    vx = vel(:, 1)
+    vy = vel(:, 2)
+    collisions = impacts
+  end subroutine collide
+
+  !> Rates of Eqs. 1, 2, 5 and 6 for given particles under the model and phases of a case
+  !> file. phase(k) is each particle's row of the case's phase table (1 the oil; 2 its
+  !> water, still or moving), in blocks of increasing phase. With renormalise /= 0 the
+  !> density is first replaced by Eq. 4 (and returned so).
+  subroutine sph_rates(path, n, phase, renormalise, x, y, vx, vy, mass, density, &
+                       smoothing_length, pressure, drho, ax, ay, dh, status, message)
+    character(len=*), intent(in) :: path
+    integer(c_int), intent(in) :: n, phase(n), renormalise
+    real(c_double), intent(in) :: x(n), y(n), vx(n), vy(n), mass(n), smoothing_length(n)
+    real(c_double), intent(inout) :: density(n)
+    real(c_double), intent(out) :: pressure(n), drho(n), ax(n), ay(n), dh(n)
+    integer(c_int), intent(out) :: status
+    character(len=512), intent(out) :: message
+    type(case_config) :: case
+    type(sph_model) :: model
+    type(phase_table) :: phases
+    type(particle_set) :: particles
+    type(pair_list) :: pairs
+    type(rate_set) :: rates
+    integer :: code, p, counts(2), m
+
+    pressure = 0.0_dp; drho = 0.0_dp; ax = 0.0_dp; ay = 0.0_dp; dh = 0.0_dp
+    call read_case(path, path, case, code, message)
+    status = code
+    if (code /= status_ok) return
+    model = build_model(case)
+    phases = build_phases(case)
+    if (any(phase < 1 .or. phase > phases%count) .or. any(phase(2:) < phase(:n - 1)) .or. &
+        phase(1) /= 1) then
+      status = status_bad_value
+      message = 'sph_rates: phase must rise from 1 to the phases of the case'
+      return
+    end if
+    do p = 1, 2
+      counts(p) = count(phase == p)
+    end do
+    call allocate_particles(particles, counts(1:phases%count), count(phases%moves(1:phases%count)))
+    particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
+    particles%vel(:, 1) = real(vx, wp); particles%vel(:, 2) = real(vy, wp)
+    particles%mass = real(mass, wp); particles%density = real(density, wp)
+    particles%smoothing_length = real(smoothing_length, wp)
+    do m = 1, n
+      ! Fixed particles get the sound speed the scene gives them; their pressure is unused.
+      p = phase(m)
+      particles%sound_speed(m) = real(sqrt(phases%eos_gamma(p) * phases%eos_b(p) &
+                                           / phases%rest_density(p)), wp)
+    end do
+    call find_pairs(particles%pos, real(kernel_support_factor, wp) * particles%smoothing_length, &
+                    0.0_wp, particles%moving, particles%phase, phases, pairs)
+    call evaluate_kernels(model, particles%pos, particles%smoothing_length, pairs)
+    call start_scheme(model, particles, rates)
+    if (renormalise /= 0) call renormalise_density(model, particles, pairs, rates)
+    call equation_of_state(phases, particles)
+    call compute_rates(model, phases, particles, pairs, rates)
+    density = particles%density
+    pressure = particles%pressure
+    m = particles%moving
+    drho(1:m) = rates%density
+    ax(1:m) = rates%acceleration(:, 1)
+    ay(1:m) = rates%acceleration(:, 2)
+    dh(1:m) = rates%smoothing_length
+  end subroutine sph_rates
+
+end module slick_probes
