@@ -93,6 +93,8 @@ contains
               b%j(1:b%count), b%band_pair_start(1:pairs%bands + 1)
           end associate
         end do
+        if (ios == 0 .and. allocated(p%vel_half)) write (unit, iostat=ios, iomsg=io_message) &
+          p%vel_half, p%density_half, p%smoothing_length_half
         if (ios == 0) write (unit, iostat=ios, iomsg=io_message) series, health
       end associate
     end if
@@ -182,6 +184,8 @@ contains
         read (unit, iostat=ios, iomsg=io_message) i, j, band_pair_start
         if (ios == 0) call restore_pairs(kind, i, j, band_pair_start, pairs)
       end do
+      if (ios == 0 .and. allocated(p%vel_half)) read (unit, iostat=ios, iomsg=io_message) &
+        p%vel_half, p%density_half, p%smoothing_length_half
       if (ios == 0) read (unit, iostat=ios, iomsg=io_message) series(1:rows, :), health
     end associate
     close (unit)

@@ -54,7 +54,8 @@ contains
     type(rate_set), intent(out) :: rates
     integer :: kind, n
     do kind = 1, interaction_count
-      rates%loop(kind) = pair_loop_id(kind, model%laminar_viscosity, model%cspm_gradient)
+      rates%loop(kind) = pair_loop_id(kind, model%laminar_viscosity, model%cspm_gradient, &
+                                      model%density_diffusion > 0.0_wp)
     end do
     n = particles%moving
     allocate (rates%density(n), rates%acceleration(n, dims), rates%smoothing_length(n), &

@@ -1,6 +1,6 @@
 !> One time step of the solver: neighbours, SPH rates, explicit update, collisions.
 module slick_integrator
-  use slick_kinds, only: dp, hp, wp
+  use slick_kinds, only: dp, hp, wp, dims
   use slick_kernels, only: kernel_support_factor
   use slick_model, only: sph_model
   use slick_phases, only: phase_table
@@ -19,10 +19,11 @@ module slick_integrator
   integer, parameter :: integrator_euler = 1
   !> Semi-implicit Euler: velocities first, positions with the new velocity.
   integer, parameter :: integrator_symplectic_euler = 2
-  !> Leapfrog (kick-drift-kick with the kicks of consecutive steps merged): velocities
-  !> live at half steps, positions at whole steps; second order in dt for the motion,
-  !> at the cost of one rate evaluation per step like Euler. It is the symplectic Euler
-  !> update with the first kick halved, which puts the velocities at t + dt/2.
+  !> Leapfrog (kick-drift-kick with the kicks of consecutive steps merged): velocities,
+  !> densities and smoothing lengths live at half steps (particles%vel_half, ...),
+  !> positions at whole steps, at the cost of one rate evaluation per step like Euler.
+  !> The rates at a whole step take those fields predicted to it, X_n = X_{n-1/2} + dt/2
+  !> dX/dt_{n-1}, which keeps the scheme second order in dt (tests/test_integrators.py).
   integer, parameter :: integrator_leapfrog = 3
   character(len=*), parameter :: integrator_names(3) = [character(len=16) :: 'euler', &
     'symplectic_euler', 'leapfrog']
@@ -63,6 +64,12 @@ contains
     type(solver_state), intent(inout) :: state
     call start_scheme(state%model, state%particles, state%rates)
     allocate (state%support(state%particles%count), state%rank(state%particles%count))
+    if (state%integrator == integrator_leapfrog) then
+      associate (p => state%particles)
+        allocate (p%vel_half(p%moving, dims), p%density_half(p%moving), &
+                  p%smoothing_length_half(p%moving))
+      end associate
+    end if
     state%step = 0
     state%collisions = 0
   end subroutine start_solver
@@ -84,7 +91,16 @@ contains
                         state%pairs)
       end if
       call evaluate_kernels(state%model, p%pos, p%smoothing_length, state%pairs)
-      if (renormalise) call renormalise_density(state%model, p, state%pairs, state%rates)
+      if (renormalise) then
+        if (allocated(p%density_half)) then
+          ! The leapfrog's half-step densities take the same correction.
+          p%density_half = p%density_half - p%density(1:p%moving)
+          call renormalise_density(state%model, p, state%pairs, state%rates)
+          p%density_half = p%density_half + p%density(1:p%moving)
+        else
+          call renormalise_density(state%model, p, state%pairs, state%rates)
+        end if
+      end if
       call equation_of_state(state%phases, p)
     end associate
   end subroutine refresh_pressure
@@ -104,19 +120,44 @@ contains
 
     associate (p => state%particles, r => state%rates)
       n = p%moving
-      if (state%integrator == integrator_euler) then
+      select case (state%integrator)
+      case (integrator_euler)
         p%pos(1:n, :) = p%pos(1:n, :) + real(dt, hp) * p%vel(1:n, :)
         p%vel(1:n, :) = p%vel(1:n, :) + real(dt * r%acceleration, wp)
-      else
-        kick = dt
-        if (state%integrator == integrator_leapfrog .and. state%step == 0) kick = 0.5_dp * dt
-        p%vel(1:n, :) = p%vel(1:n, :) + real(kick * r%acceleration, wp)
+      case (integrator_symplectic_euler)
+        p%vel(1:n, :) = p%vel(1:n, :) + real(dt * r%acceleration, wp)
         p%pos(1:n, :) = p%pos(1:n, :) + real(dt, hp) * p%vel(1:n, :)
+      case (integrator_leapfrog)
+        ! The kick to the half step (from the whole step by half a step at the start),
+        ! then the drift.
+        if (state%step == 0) then
+          p%vel_half = p%vel(1:n, :)
+          p%density_half = p%density(1:n)
+          p%smoothing_length_half = p%smoothing_length(1:n)
+          kick = 0.5_dp * dt
+        else
+          kick = dt
+        end if
+        p%vel_half = p%vel_half + real(kick * r%acceleration, wp)
+        p%density_half = p%density_half + real(kick * r%density, wp)
+        p%smoothing_length_half = p%smoothing_length_half + real(kick * r%smoothing_length, wp)
+        p%pos(1:n, :) = p%pos(1:n, :) + real(dt, hp) * p%vel_half
+      end select
+      if (state%integrator == integrator_leapfrog) then
+        call collide_with_planes(state%planes, state%restitution, state%radius, &
+                                 p%pos(1:n, :), p%vel_half, impacts)
+        ! The fields at the new whole step, predicted: what the next rates and the
+        ! output see.
+        p%vel(1:n, :) = p%vel_half + real(0.5_dp * dt * r%acceleration, wp)
+        p%density(1:n) = p%density_half + real(0.5_dp * dt * r%density, wp)
+        p%smoothing_length(1:n) = p%smoothing_length_half &
+                                  + real(0.5_dp * dt * r%smoothing_length, wp)
+      else
+        p%density(1:n) = p%density(1:n) + real(dt * r%density, wp)
+        p%smoothing_length(1:n) = p%smoothing_length(1:n) + real(dt * r%smoothing_length, wp)
+        call collide_with_planes(state%planes, state%restitution, state%radius, &
+                                 p%pos(1:n, :), p%vel(1:n, :), impacts)
       end if
-      p%density(1:n) = p%density(1:n) + real(dt * r%density, wp)
-      p%smoothing_length(1:n) = p%smoothing_length(1:n) + real(dt * r%smoothing_length, wp)
-      call collide_with_planes(state%planes, state%restitution, state%radius, &
-                               p%pos(1:n, :), p%vel(1:n, :), impacts)
     end associate
     state%collisions = state%collisions + impacts
     state%step = state%step + 1

@@ -12,6 +12,7 @@ module slick_model
     real(wp) :: av_beta = 0.0_wp              !< Eq. 6
     real(wp) :: av_epsilon = 0.01_wp          !< Eq. 6 denominator |x|^2 + epsilon h^2
     real(wp) :: moment_floor = 0.25_wp        !< smallest CSPM moment divided by
+    real(wp) :: density_diffusion = 0.0_wp    !< delta of the density diffusion, 0 = none
     real(dp) :: gravity = 9.81_dp             !< m/s2, acting in -y
     logical :: cspm_gradient = .true.         !< divide the pressure term by the moments
     logical :: laminar_viscosity = .true.     !< the viscous term of Eq. 2

@@ -26,6 +26,9 @@ module slick_particles
     real(wp), allocatable :: sound_speed(:)          !< m/s
     integer, allocatable :: phase(:)                 !< row of the phase table
     integer, allocatable :: id(:)                    !< place in the scene as built
+    ! The leapfrog's velocities, densities and smoothing lengths at the half step
+    ! (moving particles only); allocated only with it.
+    real(wp), allocatable :: vel_half(:, :), density_half(:), smoothing_length_half(:)
   end type particle_set
 
 contains
@@ -64,6 +67,8 @@ contains
     do d = 1, dims
       particles%pos(rank, d) = particles%pos(:, d)
       particles%vel(rank, d) = particles%vel(:, d)
+      if (allocated(particles%vel_half)) &
+        particles%vel_half(rank(1:particles%moving), d) = particles%vel_half(:, d)
     end do
     particles%density(rank) = particles%density
     particles%mass(rank) = particles%mass
@@ -72,6 +77,10 @@ contains
     particles%sound_speed(rank) = particles%sound_speed
     particles%phase(rank) = particles%phase
     particles%id(rank) = particles%id
+    if (allocated(particles%density_half)) then
+      particles%density_half(rank(1:particles%moving)) = particles%density_half
+      particles%smoothing_length_half(rank(1:particles%moving)) = particles%smoothing_length_half
+    end if
   end subroutine reorder_particles
 
 end module slick_particles

@@ -2,10 +2,12 @@
 !> (rest density, Tait equation of state, viscosity), whether it moves, and how it
 !> interacts with every other phase.
 !>
-!> Three interactions cover the scenes: two particles of one fluid (the paper's
+!> Four interactions cover the scenes: two particles of one fluid (the paper's
 !> equations), of two fluids (the multiphase forms, which do not mix the densities of
-!> the phases), and a moving particle with a fixed one (a boundary: the fixed particle
-!> takes the moving one's pressure). Each has its own pair list and its own pair loop
+!> the phases), and a moving particle with a fixed one, of two kinds: a boundary (the
+!> fixed particle takes the moving one's pressure: the paper's still water) and a wall
+!> (it takes the moving one's pressure plus the hydrostatic difference between them, so
+!> that a fluid at rest stays at rest against it: the tank of moving water). Each has its own pair list and its own pair loop
 !> (slick_pair_loops), chosen from this table before the time loop. A new phase is a new
 !> row; a new kind of interaction is a new constant, a pair loop and a line in
 !> interaction_of.
@@ -15,18 +17,21 @@ module slick_phases
   private
   public :: phase_table, max_phases, add_phase, interaction_of
   public :: interaction_none, interaction_same_fluid, interaction_other_fluid
-  public :: interaction_boundary, interaction_count, interaction_names, partner_receives
+  public :: interaction_boundary, interaction_wall, interaction_count, interaction_names
+  public :: partner_receives
 
   integer, parameter :: max_phases = 4
   integer, parameter :: interaction_none = 0
   integer, parameter :: interaction_same_fluid = 1
   integer, parameter :: interaction_other_fluid = 2
   integer, parameter :: interaction_boundary = 3
-  integer, parameter :: interaction_count = 3
+  integer, parameter :: interaction_wall = 4
+  integer, parameter :: interaction_count = 4
   character(len=*), parameter :: interaction_names(interaction_count) = &
-    [character(len=11) :: 'same fluid', 'other fluid', 'boundary']
+    [character(len=11) :: 'same fluid', 'other fluid', 'boundary', 'wall']
   !> Whether the second particle of a pair receives its share (a fixed one does not).
-  logical, parameter :: partner_receives(interaction_count) = [.true., .true., .false.]
+  logical, parameter :: partner_receives(interaction_count) = [.true., .true., .false., &
+                                                               .false.]
 
   type :: phase_table
     integer :: count = 0
@@ -36,6 +41,8 @@ module slick_phases
     real(dp) :: eos_b(max_phases) = 0.0_dp          !< Pa
     real(dp) :: eos_gamma(max_phases) = 7.0_dp
     real(dp) :: viscosity(max_phases) = 0.0_dp      !< Pa s, dynamic
+    !> How a fixed phase acts on moving ones: interaction_boundary or interaction_wall.
+    integer :: fixed_as(max_phases) = interaction_boundary
     !> interaction(p, q): how a particle of phase p is acted on by one of phase q.
     integer :: interaction(max_phases, max_phases) = interaction_none
   end type phase_table
@@ -43,12 +50,15 @@ module slick_phases
 contains
 
   !> Append a phase and set its interactions with the phases already there. Moving
-  !> phases must come before fixed ones (the particles are stored in that order).
-  pure subroutine add_phase(table, name, moves, rest_density, eos_b, eos_gamma, viscosity)
+  !> phases must come before fixed ones (the particles are stored in that order); a
+  !> fixed phase acts as `fixed_as` (default interaction_boundary).
+  pure subroutine add_phase(table, name, moves, rest_density, eos_b, eos_gamma, viscosity, &
+                            fixed_as)
     type(phase_table), intent(inout) :: table
     character(len=*), intent(in) :: name
     logical, intent(in) :: moves
     real(dp), intent(in) :: rest_density, eos_b, eos_gamma, viscosity
+    integer, intent(in), optional :: fixed_as
     integer :: p, q
     table%count = table%count + 1
     p = table%count
@@ -58,20 +68,24 @@ contains
     table%eos_b(p) = eos_b
     table%eos_gamma(p) = eos_gamma
     table%viscosity(p) = viscosity
+    if (present(fixed_as)) table%fixed_as(p) = fixed_as
     do q = 1, p
-      table%interaction(p, q) = interaction_of(table%moves(p), table%moves(q), p == q)
-      table%interaction(q, p) = interaction_of(table%moves(q), table%moves(p), p == q)
+      table%interaction(p, q) = interaction_of(table%moves(p), table%moves(q), p == q, &
+                                               table%fixed_as(q))
+      table%interaction(q, p) = interaction_of(table%moves(q), table%moves(p), p == q, &
+                                               table%fixed_as(p))
     end do
   end subroutine add_phase
 
   !> How a particle of a phase that moves (or not) is acted on by one of a phase that
-  !> moves (or not); `same` when both are of one phase.
-  pure integer function interaction_of(receiver_moves, partner_moves, same)
+  !> moves (or not, and then acts as `fixed_as`); `same` when both are of one phase.
+  pure integer function interaction_of(receiver_moves, partner_moves, same, fixed_as)
     logical, intent(in) :: receiver_moves, partner_moves, same
+    integer, intent(in) :: fixed_as
     if (.not. receiver_moves) then
       interaction_of = interaction_none
     else if (.not. partner_moves) then
-      interaction_of = interaction_boundary
+      interaction_of = fixed_as
     else if (same) then
       interaction_of = interaction_same_fluid
     else

@@ -10,7 +10,7 @@ module slick_probes
   use slick_case, only: case_config, read_case
   use slick_kernels, only: kernel_value, kernel_derivative, kernel_on_pairs, &
                            kernel_support_factor
-  use slick_phases, only: phase_table, add_phase, interaction_count
+  use slick_phases, only: phase_table, add_phase, interaction_count, max_phases
   use slick_neighbours, only: pair_list, find_pairs
   use slick_boundary, only: make_planes, plane_set, collide_with_planes
   use slick_particles, only: particle_set, allocate_particles
@@ -117,7 +117,8 @@ contains
 
   !> Rates of Eqs. 1, 2, 5 and 6 for given particles under the model and phases of a case
   !> file. phase(k) is each particle's row of the case's phase table (1 the oil; 2 its
-  !> water, still or moving), in blocks of increasing phase. With renormalise /= 0 the
+  !> water, still or moving; 3 the tank's walls with moving water), in blocks of
+  !> increasing phase. With renormalise /= 0 the
   !> density is first replaced by Eq. 4 (and returned so).
   subroutine sph_rates(path, n, phase, renormalise, x, y, vx, vy, mass, density, &
                        smoothing_length, pressure, drho, ax, ay, dh, status, message)
@@ -134,7 +135,7 @@ contains
     type(particle_set) :: particles
     type(pair_list) :: pairs
     type(rate_set) :: rates
-    integer :: code, p, counts(2), m
+    integer :: code, p, counts(max_phases), m
 
     pressure = 0.0_dp; drho = 0.0_dp; ax = 0.0_dp; ay = 0.0_dp; dh = 0.0_dp
     call read_case(path, path, case, code, message)
@@ -148,7 +149,7 @@ contains
       message = 'sph_rates: phase must rise from 1 to the phases of the case'
       return
     end if
-    do p = 1, 2
+    do p = 1, max_phases
       counts(p) = count(phase == p)
     end do
     call allocate_particles(particles, counts(1:phases%count), count(phases%moves(1:phases%count)))

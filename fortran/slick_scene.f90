@@ -5,7 +5,7 @@ module slick_scene
   use slick_kinds, only: dp, hp, wp, dims
   use slick_case, only: case_config, effective_gravity, draft_of, water_level
   use slick_model, only: sph_model
-  use slick_phases, only: phase_table, add_phase
+  use slick_phases, only: phase_table, add_phase, interaction_wall
   use slick_particles, only: particle_set, allocate_particles
   use slick_boundary, only: plane_set, make_planes
   use slick_equations, only: tait_density, tait_sound_speed, tait_pressure
@@ -13,7 +13,7 @@ module slick_scene
   implicit none
   private
   public :: build_model, build_phases, build_particles, build_planes, lattice_counts
-  public :: column_base
+  public :: column_base, wall_layers
 
 contains
 
@@ -26,14 +26,16 @@ contains
     model%av_epsilon = real(case%sph%av_epsilon, wp)
     model%gravity = effective_gravity(case)
     model%moment_floor = real(case%sph%cspm_moment_floor, wp)
+    model%density_diffusion = real(case%sph%density_diffusion, wp)
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))
     model%variable_smoothing = case%sph%variable_smoothing
   end function build_model
 
-  !> The oil; with still water a fixed phase after it, with moving water a second fluid.
-  !> Every phase has the case's B and gamma (see docs/model.md for why one B).
+  !> The oil; with still water a fixed phase after it; with moving water a second fluid
+  !> and the tank's walls. Every phase has the case's B and gamma (see docs/model.md for
+  !> why one B).
   pure function build_phases(case) result(phases)
     type(case_config), intent(in) :: case
     type(phase_table) :: phases
@@ -47,6 +49,8 @@ contains
       case ('moving')
         call add_phase(phases, 'water', .true., f%water_density, p%eos_b, p%eos_gamma, &
                        f%water_viscosity)
+        call add_phase(phases, 'wall', .false., f%water_density, p%eos_b, p%eos_gamma, &
+                       f%water_viscosity, fixed_as=interaction_wall)
       end select
     end associate
   end function build_phases
@@ -77,6 +81,16 @@ contains
     end associate
   end subroutine lattice_counts
 
+  !> Layers of wall particles behind the tank's walls and bottom under moving water: as
+  !> many as the kernel's support reaches, so a fluid particle at the wall has full
+  !> support.
+  pure integer function wall_layers(case)
+    type(case_config), intent(in) :: case
+    wall_layers = 0
+    if (case%scene%water == 'moving') wall_layers = ceiling(2.0_dp * case%sph%smoothing_ratio &
+                                                            - 1.0e-9_dp)
+  end function wall_layers
+
   !> Height of the column's base, in m: on the rigid plane; in moving water the draft
   !> rho_o/rho_w h0 below the water level (floating) or at it (dropped), on the lattice.
   pure real(dp) function column_base(case)
@@ -100,7 +114,8 @@ contains
     type(case_config), intent(in) :: case
     type(phase_table), intent(in) :: phases
     type(particle_set), intent(out) :: particles
-    integer :: oil_columns, oil_rows, water_columns, water_rows, i, j, k, oil, water
+    integer :: oil_columns, oil_rows, water_columns, water_rows, i, j, k, oil, water, wall
+    integer :: layers, wall_rows
     real(dp) :: dx, left, right, base, top, level, x, y, g, pressure
     logical :: hydrostatic
 
@@ -120,11 +135,17 @@ contains
         if (is_water(i, j)) water = water + 1
       end do
     end do
-    if (phases%count == 1) then
+    layers = wall_layers(case)
+    wall_rows = nint(case%scene%tank_height / dx)
+    wall = layers * (water_columns + 2 * layers) + 2 * layers * wall_rows
+    select case (phases%count)
+    case (1)
       call allocate_particles(particles, [oil], 1)
-    else
-      call allocate_particles(particles, [oil, water], count(phases%moves(1:2)))
-    end if
+    case (2)
+      call allocate_particles(particles, [oil, water], 1)
+    case default
+      call allocate_particles(particles, [oil, water, wall], 2)
+    end select
 
     k = 0
     do j = 1, oil_rows
@@ -164,6 +185,19 @@ contains
         particles%density(k) = real(density_at(2, pressure), wp)
       end do
     end do
+    ! The walls: `layers` rows under the bottom (past the corners) and columns beside the
+    ! side walls up to the tank's top, on the water's lattice, at the water's rest density.
+    do j = 1, layers
+      do i = 1 - layers, water_columns + layers
+        call wall_particle((i - 0.5_dp) * dx, -(j - 0.5_dp) * dx)
+      end do
+    end do
+    do j = 1, wall_rows
+      do i = 1, layers
+        call wall_particle(-(i - 0.5_dp) * dx, (j - 0.5_dp) * dx)
+        call wall_particle(water_columns * dx + (i - 0.5_dp) * dx, (j - 0.5_dp) * dx)
+      end do
+    end do
     particles%smoothing_length = real(case%sph%smoothing_ratio * dx, wp)
     particles%mass = particles%density * real(dx**dims, wp)
     do k = 1, particles%count
@@ -184,6 +218,13 @@ contains
     end do
 
   contains
+
+    subroutine wall_particle(x, y)
+      real(dp), intent(in) :: x, y
+      k = k + 1
+      particles%pos(k, :) = real([x, y], hp)
+      particles%density(k) = real(phases%rest_density(3), wp)
+    end subroutine wall_particle
 
     !> Whether water lattice site (i, j) holds a particle: all of them under the plane;
     !> in moving water, those outside the oil.

@@ -19,12 +19,14 @@ def cubic(r, h):
     return SIGMA_2D / h**2 * w, SIGMA_2D / h**3 * per_r
 
 
-def rates(cloud, phase, moves, rest_density, viscosity, b=0.85e5, gamma=7.0, alpha=0.3,
-          beta=0.0, epsilon=0.01, gravity=9.81, cspm=True, laminar=True, floor=0.25,
-          renormalise=False):
+def rates(cloud, phase, moves, rest_density, viscosity, wall=None, b=0.85e5, gamma=7.0,
+          alpha=0.3, beta=0.0, epsilon=0.01, gravity=9.81, cspm=True, laminar=True,
+          floor=0.25, renormalise=False, diffusion=0.0):
     """(pressure, drho, ax, ay, dh, density) of the moving particles, as slick_probes'
     sph_rates returns them. phase[k] is a row of the per-phase arrays moves,
-    rest_density, viscosity."""
+    rest_density, viscosity; wall[p] marks a fixed phase that acts as a wall (its
+    particles stand in for the fluid beside them) rather than as still water."""
+    wall = np.zeros_like(moves) if wall is None else wall
     x, y, vx, vy, mass, density, h = (np.asarray(v, dtype=float).copy() for v in cloud)
     n = x.size
     moving = moves[phase]
@@ -56,25 +58,37 @@ def rates(cloud, phase, moves, rest_density, viscosity, b=0.85e5, gamma=7.0, alp
         vdx = dvx * dx + dvy * dy
         same = moving & (phase == phase[a])
         other = moving & (phase != phase[a])
-        fixed = ~moving
+        walls = ~moving & wall[phase]
+        fixed = ~moving & ~wall[phase]
+        # A wall particle has the density, sound speed and so the mass of particle a.
+        rho_b = np.where(walls, density[a], density)
+        m_b = np.where(walls, density[a] * volume, mass)
+        c_b = np.where(walls, sound[a], sound)
         drho = np.where(same | fixed, mass * vdx * f, density[a] * volume * vdx * f)
+        wall_pressure = np.maximum(pressure[a] + density[a] * gravity * dy, 0.0)
         coefficient = np.select(
-            [same, other, fixed],
+            [same, other, fixed, walls],
             [pressure[a] / density[a] ** 2 + pressure / density**2,
              (pressure[a] + pressure) / (density[a] * density),
-             pressure[a] / density[a] ** 2 * (1 + (density[a] / density) ** 2)])
+             pressure[a] / density[a] ** 2 * (1 + (density[a] / density) ** 2),
+             (pressure[a] + wall_pressure) / density[a] ** 2])
+        if diffusion > 0:
+            c = 0.5 * (sound[a] + sound)
+            dynamic = (density - density[a]) - 0.5 * (density[a] + density) * gravity * dy / c**2
+            shape = -2 * diffusion * hab * c * f * r**2 / (r**2 + 0.01 * hab**2)
+            drho = drho + np.where(same, shape * dynamic * volume, 0.0)
         chi = hab * np.minimum(vdx, 0) / (r**2 + epsilon * hab**2)
-        viscous = (-alpha * 0.5 * (sound[a] + sound) * chi + beta * chi**2) / (
-            0.5 * (density[a] + density))
+        viscous = (-alpha * 0.5 * (sound[a] + c_b) * chi + beta * chi**2) / (
+            0.5 * (density[a] + rho_b))
         lam = np.zeros(n)
         if laminar:
             shape = 2 * r**2 * f / (r**2 + 0.01 * hab**2)
             harmonic = 2 * mu[a] * mu / np.maximum(mu[a] + mu, 1e-300)
             lam = np.where(other, harmonic * shape * volume / density[a],
                            nu[a] * volume * shape)
-        px, py = np.sum(-mass * coefficient * dx * f), np.sum(-mass * coefficient * dy * f)
-        fx = np.sum(-mass * viscous * dx * f + lam * dvx)
-        fy = np.sum(-mass * viscous * dy * f + lam * dvy)
+        px, py = np.sum(-m_b * coefficient * dx * f), np.sum(-m_b * coefficient * dy * f)
+        fx = np.sum(-m_b * viscous * dx * f + lam * dvx)
+        fy = np.sum(-m_b * viscous * dy * f + lam * dvy)
         if cspm:
             mx = max(np.sum(-volume * dx * dx * f), floor)
             my = max(np.sum(-volume * dy * dy * f), floor)

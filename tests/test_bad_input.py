@@ -118,7 +118,15 @@ def test_unwritable_output_directory(executable, tmp_path):
     assert "cannot create the run directory" in completed.stderr
 
 
-def test_readme_documents_every_status():
+def test_readme_status_table_is_the_solvers():
+    # The README's table of exit statuses shows the solver's one table (slick_status):
+    # every code with its meaning, and nothing else.
+    from pyslick.errors import STATUSES
+
     readme = (ROOT / "README.md").read_text()
-    for status in (2, 3, 4, 5, 6, 7, 8, 9):
-        assert f"| {status} |" in readme
+    rows = {}
+    for line in readme.splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if len(cells) == 3 and cells[0].isdigit():
+            rows[int(cells[0])] = cells[1].replace("`", "")
+    assert rows == {code: meaning for code, meaning in STATUSES.values()}

@@ -162,47 +162,55 @@ def test_column_at_rest_stays_at_rest_with_hydrostatic_pressure(executable, tmp_
 VARIANT = """
 &scene water = '{water}' /
 &fluid oil_density = 850.0, oil_viscosity = 3.32e-3, water_viscosity = 1.0e-3 /
-&sph pressure_gradient = '{gradient}', laminar_viscosity = {laminar}, av_beta = 0.5 /
+&sph pressure_gradient = '{gradient}', laminar_viscosity = {laminar}, av_beta = 0.5,
+  density_diffusion = {diffusion} /
 &time end_time = 1.0 /
 """
 
 
-def layered_cloud(n_side=16, spacing=0.02, seed=11, second_rows=0):
-    """A jittered lattice; its lowest `second_rows` rows form the second phase."""
+def layered_cloud(n_side=16, spacing=0.02, seed=11, second_rows=0, third_rows=0):
+    """A jittered lattice: its lowest `third_rows` rows form phase 3, the `second_rows`
+    above them phase 2, the rest phase 1; stored phase by phase."""
     rng = np.random.default_rng(seed)
     gx, gy = np.meshgrid(np.arange(n_side), np.arange(n_side))
     x = (gx.ravel() + rng.uniform(-0.25, 0.25, gx.size)) * spacing + 5.0
     y = (gy.ravel() + rng.uniform(-0.25, 0.25, gx.size)) * spacing + 0.2
-    second = gy.ravel() < second_rows
-    order = np.argsort(second, kind="stable")       # phase 1 first, then phase 2
-    x, y, second = x[order], y[order], second[order]
+    row = gy.ravel()
+    phase = np.where(row < third_rows, 3, np.where(row < third_rows + second_rows, 2, 1))
+    order = np.argsort(phase, kind="stable")
+    x, y, phase = x[order], y[order], phase[order]
     count = x.size
-    rest = np.where(second, 1000.0, 850.0)
+    rest = np.where(phase == 1, 850.0, 1000.0)
     vx, vy = rng.normal(0, 0.5, (2, count))
     density = rest * (1 + rng.uniform(-0.01, 0.02, count))
     mass = density * spacing**2
     h = 1.3 * spacing * (1 + rng.uniform(-0.1, 0.1, count))
-    return (x, y, vx, vy, mass, density, h), np.where(second, 2, 1).astype(np.int32)
+    return (x, y, vx, vy, mass, density, h), phase.astype(np.int32)
 
 
 @pytest.mark.parametrize("water", ["static", "moving"])
 @pytest.mark.parametrize("gradient", ["cspm", "symmetric"])
 @pytest.mark.parametrize("laminar", [".true.", ".false."])
-@pytest.mark.parametrize("renormalise", [0, 1])
+@pytest.mark.parametrize("renormalise,diffusion", [(0, 0.0), (1, 0.0), (0, 0.1)])
 def test_pair_loops_match_brute_force(probes, precision, tmp_path, water, gradient, laminar,
-                                      renormalise):
-    # Every loop variant: one fluid, fixed partners (still water) or a second fluid
-    # (moving water), with and without the CSPM moments and the laminar term.
+                                      renormalise, diffusion):
+    # Every loop variant: one fluid, fixed partners (still water) or a second fluid and
+    # walls (moving water), with and without the CSPM moments, the laminar term and the
+    # density diffusion.
     from conftest import FIELD_EPSILON
     from sph_reference import rates as reference
 
-    case = write_case(tmp_path, VARIANT.format(water=water, gradient=gradient, laminar=laminar))
-    cloud, phase = layered_cloud(second_rows=5)
-    moves = np.array([False, True, water == "moving"])
+    case = write_case(tmp_path, VARIANT.format(water=water, gradient=gradient, laminar=laminar,
+                                               diffusion=diffusion))
+    moving = water == "moving"
+    cloud, phase = layered_cloud(second_rows=5, third_rows=3 if moving else 0)
+    moves = np.array([False, True, moving, False])
     got = rates(probes, case, cloud, phase, renormalise)
-    expected = reference(cloud, phase, moves, np.array([0, 850.0, 1000.0]),
-                         np.array([0, 3.32e-3, 1.0e-3]), beta=0.5, cspm=gradient == "cspm",
-                         laminar=laminar == ".true.", renormalise=bool(renormalise))
+    expected = reference(cloud, phase, moves, np.array([0, 850.0, 1000.0, 1000.0]),
+                         np.array([0, 3.32e-3, 1.0e-3, 1.0e-3]),
+                         wall=np.array([False, False, False, True]), beta=0.5,
+                         cspm=gradient == "cspm", laminar=laminar == ".true.",
+                         renormalise=bool(renormalise), diffusion=diffusion)
     moving = moves[phase]
     tolerance = 1e3 * FIELD_EPSILON[precision]
     for name, a, b in zip(["pressure", "drho", "ax", "ay", "dh", "density"], got, expected):
@@ -217,7 +225,7 @@ def test_two_fluids_conserve_momentum_across_the_interface(probes, tmp_path):
     # Without gravity and walls, the volume forms across the oil-water interface are
     # antisymmetric like Eq. 2's: total momentum is conserved (densities differ by 15 %).
     case = write_case(tmp_path, VARIANT.format(water="moving", gradient="symmetric",
-                                               laminar=".true.").replace(
+                                               laminar=".true.", diffusion=0.1).replace(
         "&time", "&fluid gravity = 0.0 /\n&time"))
     cloud, phase = layered_cloud(second_rows=6, seed=3)
     _, drho, ax, ay, _, _ = rates(probes, case, cloud, phase)

@@ -23,13 +23,6 @@ def test_gravity_inertial_diameter_at_phase_end():
     assert d == pytest.approx(2.1464, abs=5e-5)
 
 
-def test_paper_fay_value_needs_another_volume():
-    # The paper's 3.0971 m needs V h0 = (3.0971 / 2.28)^4 = 3.405 m4, not pi/4.
-    needed = (3.0971 / 2.28) ** 4
-    assert needed == pytest.approx(3.405, abs=1e-3)
-    assert needed / V > 4
-
-
 def test_one_dimensional_gravity_inertial():
     # l = 1.5 (Delta g A t^2)^(1/3) with A = 1 m2 at t = 2 s: (0.15*9.81*4)^(1/3) = 1.80555
     assert fay.gravity_inertial_radius(2.0, 1.0, RHO_O, RHO_W, axisymmetric=False) == \

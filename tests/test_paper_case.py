@@ -9,7 +9,14 @@ from conftest import CASES, run_executable
 from pyslick import fay
 
 
-def test_cr092_end_to_end(executable, tmp_path):
+#: D(t_f) of cr092 in docs/results.md (the double-precision build), in m, and how far a
+#: build may stray from it: the order of the sums (compiler, vectorisation) moves the
+#: furthest particle's position by round-off amplified over 5,847 steps.
+CR092_DIAMETER = 7.1836
+TOLERANCE = {"double": 1e-3, "mixed": 1e-2, "single": 1e-2}
+
+
+def test_cr092_end_to_end(executable, tmp_path, precision):
     completed = run_executable(executable, CASES / "cr092.nml", tmp_path)
     assert completed.returncode == 0, completed.stderr
     directory = tmp_path / "runs" / "cr092"
@@ -29,7 +36,8 @@ def test_cr092_end_to_end(executable, tmp_path):
     assert series[0, 1] == pytest.approx(0.98)  # the outermost centres of the column
     # The slick spreads, symmetric about the centre, and stays inside the tank.
     assert np.all(np.diff(series[:, 1]) > -1e-3)
-    assert series[-1, 1] > 2.0
+    assert series[-1, 1] == pytest.approx(CR092_DIAMETER, rel=TOLERANCE[precision])
+    assert summary["diameter_m"] == series[-1, 1]
     assert 10 - series[-1, 2] == pytest.approx(series[-1, 3] - 10, rel=0.05)
     assert 0.0 < series[-1, 2] and series[-1, 3] < 20.0
     particles = np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)
