@@ -9,7 +9,7 @@ module slick_boundary
   use slick_kinds, only: dp, hp, wp, dims
   implicit none
   private
-  public :: plane_set, make_planes, collide_with_planes, distance_to_plane
+  public :: plane_set, make_planes, collide_with_planes, collide_particle, distance_to_plane
 
   type :: plane_set
     integer :: count = 0
@@ -53,39 +53,50 @@ contains
     real(hp), intent(inout) :: pos(:, :)
     real(wp), intent(inout) :: vel(:, :)
     integer, intent(out) :: collisions
-    integer :: a, k, pass, dim
-    real(dp) :: d, shift, normal_speed
-    logical :: hit
-
+    integer :: a
     collisions = 0
     ! Particles collide independently, so threads share them with the same result.
-    !$omp parallel do schedule(static) private(pass, hit, k, d, shift, normal_speed, dim) &
-    !$omp reduction(+:collisions)
+    !$omp parallel do schedule(static) reduction(+:collisions)
     do a = 1, size(pos, 1)
-      do pass = 1, max_passes
-        hit = .false.
-        do k = 1, planes%count
-          d = 0.0_dp
-          do dim = 1, dims
-            d = d + (real(pos(a, dim), dp) - planes%point(dim, k)) * planes%normal(dim, k)
-          end do
-          ! The tolerance keeps a particle left exactly at d = r (CR = 0) from counting as
-          ! a new impact because of round-off.
-          if (d >= radius * (1.0_dp - contact_tolerance)) cycle
-          hit = .true.
-          collisions = collisions + 1
-          shift = (1.0_dp + restitution) * (radius - d)
-          pos(a, :) = pos(a, :) + real(shift * planes%normal(:, k), hp)
-          ! Only a particle moving into the plane has its normal velocity reversed; one
-          ! already leaving it keeps its velocity.
-          normal_speed = sum(real(vel(a, :), dp) * planes%normal(:, k))
-          if (normal_speed < 0.0_dp) vel(a, :) = vel(a, :) - real((1.0_dp + restitution) &
-                                                               * normal_speed * planes%normal(:, k), wp)
-        end do
-        if (.not. hit) exit
-      end do
+      call collide_particle(planes, restitution, radius, pos, vel, a, collisions)
     end do
     !$omp end parallel do
   end subroutine collide_with_planes
+
+  !> Eqs. 7-8 for particle a (positions pos, velocities vel); `collisions` grows by its
+  !> impacts.
+  pure subroutine collide_particle(planes, restitution, radius, pos, vel, a, collisions)
+    type(plane_set), intent(in) :: planes
+    real(dp), intent(in) :: restitution, radius
+    real(hp), intent(inout) :: pos(:, :)
+    real(wp), intent(inout) :: vel(:, :)
+    integer, intent(in) :: a
+    integer, intent(inout) :: collisions
+    integer :: k, pass, dim
+    real(dp) :: d, shift, normal_speed
+    logical :: hit
+    do pass = 1, max_passes
+      hit = .false.
+      do k = 1, planes%count
+        d = 0.0_dp
+        do dim = 1, dims
+          d = d + (real(pos(a, dim), dp) - planes%point(dim, k)) * planes%normal(dim, k)
+        end do
+        ! The tolerance keeps a particle left exactly at d = r (CR = 0) from counting as
+        ! a new impact because of round-off.
+        if (d >= radius * (1.0_dp - contact_tolerance)) cycle
+        hit = .true.
+        collisions = collisions + 1
+        shift = (1.0_dp + restitution) * (radius - d)
+        pos(a, :) = pos(a, :) + real(shift * planes%normal(:, k), hp)
+        ! Only a particle moving into the plane has its normal velocity reversed; one
+        ! already leaving it keeps its velocity.
+        normal_speed = sum(real(vel(a, :), dp) * planes%normal(:, k))
+        if (normal_speed < 0.0_dp) vel(a, :) = vel(a, :) - real((1.0_dp + restitution) &
+                                                             * normal_speed * planes%normal(:, k), wp)
+      end do
+      if (.not. hit) exit
+    end do
+  end subroutine collide_particle
 
 end module slick_boundary

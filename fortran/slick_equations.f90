@@ -98,17 +98,15 @@ contains
     real(wp), intent(in) :: h(n)
     real(wp), intent(inout) :: sep(rows, dims), r(rows), h_ab(rows)
     integer :: k, d
-    do d = 1, dims
-      do k = lo, hi
-        sep(k, d) = real(pos(i(k), d) - pos(j(k), d), wp)
-      end do
-    end do
-    r(lo:hi) = 0.0_wp
-    do d = 1, dims
-      r(lo:hi) = r(lo:hi) + sep(lo:hi, d)**2
-    end do
+    real(wp) :: component, r2
     do k = lo, hi
-      r(k) = sqrt(r(k))
+      r2 = 0.0_wp
+      do d = 1, dims
+        component = real(pos(i(k), d) - pos(j(k), d), wp)
+        sep(k, d) = component
+        r2 = r2 + component**2
+      end do
+      r(k) = sqrt(r2)
       h_ab(k) = 0.5_wp * (h(i(k)) + h(j(k)))
     end do
   end subroutine pair_geometry
@@ -171,14 +169,19 @@ contains
         integer, intent(in) :: kind, first_group, last_group
       end subroutine work
     end interface
-    integer :: colour, band
+    integer :: colour, band, first, last
+    ! Each thread takes the bands whose first group lies in its share of all the groups:
+    ! a run of neighbouring bands with about as many particles as the other threads'. A
+    ! thin slick has short bands, and threads taking bands in turn would write to the
+    ! same cache lines at every band's edge.
+    call thread_share(band_group_start(bands + 1) - 1, first, last)
     do colour = 1, 2
-      !$omp do schedule(dynamic)
       do band = colour, bands, 2
+        if (band_group_start(band) < first .or. band_group_start(band) > last) cycle
         if (band_group_start(band + 1) > band_group_start(band)) &
           call work(kind, band_group_start(band), band_group_start(band + 1) - 1)
       end do
-      !$omp end do
+      !$omp barrier
     end do
   end subroutine by_bands
 
@@ -249,16 +252,11 @@ contains
     real(hp) :: gravity
 
     n = particles%moving
-    call start_rates(phases, particles, rates)
+    gravity = real(model%gravity, hp)
+    ! One parallel region for the whole evaluation: each barrier between its parts costs
+    ! a thread's wake-up on a busy machine.
     !$omp parallel private(a, kind, first, last)
-    !$omp do schedule(static)
-    do a = 1, n
-      rates%density(a) = 0.0_hp
-      rates%pressure_force(a, :) = 0.0_hp
-      rates%force(a, :) = 0.0_hp
-      rates%moment(a, :) = 0.0_hp
-    end do
-    !$omp end do
+    call start_rates(phases, particles, rates)
     do kind = 1, interaction_count
       if (pairs%block(kind)%count == 0) cycle
       if (partner_receives(kind)) then
@@ -270,10 +268,8 @@ contains
         !$omp barrier
       end if
     end do
-    !$omp end parallel
 
-    gravity = real(model%gravity, hp)
-    !$omp parallel do schedule(static)
+    !$omp do schedule(static)
     do a = 1, n
       if (model%cspm_gradient) then
         rates%acceleration(a, :) = rates%force(a, :) + rates%pressure_force(a, :) &
@@ -290,7 +286,8 @@ contains
         rates%smoothing_length(a) = 0.0_hp
       end if
     end do
-    !$omp end parallel do
+    !$omp end do
+    !$omp end parallel
 
   contains
 
@@ -308,9 +305,10 @@ contains
 
   end subroutine compute_rates
 
-  !> Compute once per particle what every pair of it would otherwise recompute: P/rho^2,
-  !> the volume m/rho, the viscosities. Fixed particles keep their density, so theirs are
-  !> computed once: with still water they are most of the particles.
+  !> Inside a parallel region: compute once per particle what every pair of it would
+  !> otherwise recompute (P/rho^2, the volume m/rho, the viscosities), and clear the sums.
+  !> Fixed particles keep their density, so theirs are computed once: with still water
+  !> they are most of the particles.
   subroutine start_rates(phases, particles, rates)
     type(phase_table), intent(in) :: phases
     type(particle_set), intent(in) :: particles
@@ -318,16 +316,23 @@ contains
     integer :: n, a
     n = particles%moving
     if (.not. rates%fixed_ready) n = particles%count
-    rates%fixed_ready = .true.
-    ! Threaded for the reason equation_of_state is.
-    !$omp parallel do schedule(static)
+    !$omp do schedule(static)
     do a = 1, n
       rates%volume(a) = particles%mass(a) / particles%density(a)
       rates%pressure_over_rho2(a) = particles%pressure(a) / particles%density(a)**2
       rates%viscosity(a) = real(phases%viscosity(particles%phase(a)), wp)
       rates%kinematic_viscosity(a) = rates%viscosity(a) / particles%density(a)
+      if (a <= particles%moving) then
+        rates%density(a) = 0.0_hp
+        rates%pressure_force(a, :) = 0.0_hp
+        rates%force(a, :) = 0.0_hp
+        rates%moment(a, :) = 0.0_hp
+      end if
     end do
-    !$omp end parallel do
+    !$omp end do
+    !$omp single
+    rates%fixed_ready = .true.
+    !$omp end single
   end subroutine start_rates
 
   !> The share lo..hi of 1..n that the calling OpenMP thread takes (all of it outside a

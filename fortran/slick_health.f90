@@ -10,7 +10,7 @@
 !> `check_every` steps (they cost about as much as one pass over the pairs).
 module slick_health
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
-  use slick_kinds, only: dp, wp, dims, message_length
+  use slick_kinds, only: dp, wp, i8, message_length
   use slick_status, only: status_ok, status_unstable
   use slick_phases, only: phase_table, interaction_count, partner_receives
   use slick_particles, only: particle_set
@@ -60,6 +60,8 @@ contains
     integer :: n, a, b, k, pair, plane, worst_density, worst_courant, smallest_h, kind
     real(dp) :: deviation, courant, mean, distance, deepest, finite_sum, local, h_min
     real(dp) :: off, closest, rest_density(size(phases%rest_density))
+    real(wp) :: shortest
+    integer(i8) :: inside
     character(len=message_length) :: detail
 
     status = status_ok
@@ -68,33 +70,42 @@ contains
     rest_density = phases%rest_density
 
     ! One pass over the particles for every per-step check: this runs after each step.
+    ! Threads share it; the reductions are sums (only finiteness is asked of it), maxima
+    ! and minima, whose values no order changes. The particle to name is looked for
+    ! only when a check fails.
     finite_sum = 0.0_dp
     deviation = 0.0_dp
     courant = 0.0_dp
     h_min = huge(1.0_dp)
-    worst_density = 1
-    worst_courant = 1
-    smallest_h = 1
     associate (p => particles)
+      !$omp parallel do schedule(static) private(off, local) &
+      !$omp reduction(+:finite_sum) reduction(max:deviation, courant) reduction(min:h_min)
       do a = 1, n
         ! A NaN or Inf anywhere makes the sum non-finite.
         finite_sum = finite_sum + (sum(real(p%pos(a, :), dp)) + sum(real(p%vel(a, :), dp)) &
                                    + p%density(a) + p%smoothing_length(a))
         off = abs(p%density(a) / rest_density(p%phase(a)) - 1.0_dp)
-        if (off > deviation) then
-          deviation = off
-          worst_density = a
-        end if
+        deviation = max(deviation, off)
         local = (p%sound_speed(a) + norm2(real(p%vel(a, :), dp))) / p%smoothing_length(a)
-        if (local > courant) then
-          courant = local
-          worst_courant = a
-        end if
-        if (p%smoothing_length(a) < h_min) then
-          h_min = p%smoothing_length(a)
-          smallest_h = a
-        end if
+        courant = max(courant, local)
+        h_min = min(h_min, real(p%smoothing_length(a), dp))
       end do
+      !$omp end parallel do
+      worst_density = 1
+      worst_courant = 1
+      smallest_h = 1
+      if (deviation > limits%density_tolerance) then
+        do worst_density = 1, n - 1
+          if (abs(p%density(worst_density) / rest_density(p%phase(worst_density)) - 1.0_dp) &
+              == deviation) exit
+        end do
+      end if
+      if (courant * time_step > limits%courant_limit) then
+        do worst_courant = 1, n - 1
+          if ((p%sound_speed(worst_courant) + norm2(real(p%vel(worst_courant, :), dp))) &
+              / p%smoothing_length(worst_courant) == courant) exit
+        end do
+      end if
       courant = courant * time_step
 
       if (.not. ieee_is_finite(finite_sum)) then
@@ -108,6 +119,7 @@ contains
       end if
       if (h_min <= 0.0_dp) then
         write (detail, '(a,es10.3,a)') 'its smoothing length fell to ', h_min, ' m'
+        smallest_h = first_with_h(h_min)
         call fail(smallest_h, detail, 'reduce time_step or set variable_smoothing = .false.')
         return
       end if
@@ -134,6 +146,7 @@ contains
         if (time_step > 0.125_dp * h_min**2 / limits%kinematic_viscosity) then
           write (detail, '(a,es10.3,a)') 'time_step exceeds the viscous limit 0.125 h^2 / nu = ', &
             0.125_dp * h_min**2 / limits%kinematic_viscosity, ' s'
+          smallest_h = first_with_h(h_min)
           call fail(smallest_h, detail, 'reduce time_step or set laminar_viscosity = .false.')
           return
         end if
@@ -146,15 +159,17 @@ contains
     ! Planes: a centre well behind one has been pushed through it.
     do plane = 1, planes%count
       deepest = huge(1.0_dp)
+      !$omp parallel do schedule(static) reduction(min:deepest)
       do k = 1, n
-        distance = distance_to_plane(planes%point(:, plane), planes%normal(:, plane), &
-                                     particles%pos, k)
-        if (distance < deepest) then
-          deepest = distance
-          a = k
-        end if
+        deepest = min(deepest, distance_to_plane(planes%point(:, plane), &
+                                                 planes%normal(:, plane), particles%pos, k))
       end do
+      !$omp end parallel do
       if (-deepest > limits%domain_margin) then
+        do a = 1, n - 1
+          if (distance_to_plane(planes%point(:, plane), planes%normal(:, plane), &
+                                particles%pos, a) == deepest) exit
+        end do
         write (detail, '(a,es10.3,a,i0,a)') 'its centre is ', -deepest, ' m behind plane ', &
           plane, ' (the particle left the domain)'
         call fail(a, detail, 'reduce time_step')
@@ -170,15 +185,22 @@ contains
     do kind = 1, interaction_count
       associate (block => pairs%block(kind))
         if (block%count == 0) cycle
-        pair = minloc(block%r(1:block%count), dim=1)
-        if (block%r(pair) < closest) then
-          closest = block%r(pair)
+        shortest = huge(1.0_wp)
+        inside = 0
+        !$omp parallel do schedule(static) reduction(min:shortest) reduction(+:inside)
+        do pair = 1, block%count
+          shortest = min(shortest, block%r(pair))
+          inside = inside + merge(1, 0, block%w(pair) > 0.0_wp)
+        end do
+        !$omp end parallel do
+        if (shortest < closest) then
+          closest = shortest
+          pair = findloc(block%r(1:block%count), shortest, dim=1)
           a = block%i(pair)
           b = block%j(pair)
         end if
         ! A pair is a neighbour of both its particles, or only of the moving one.
-        mean = mean + merge(2, 1, partner_receives(kind)) &
-                      * count(block%w(1:block%count) > 0.0_wp)
+        mean = mean + merge(2, 1, partner_receives(kind)) * real(inside, dp)
       end associate
     end do
     if (a == 0) return
@@ -206,6 +228,14 @@ contains
     end if
 
   contains
+
+    !> The first moving particle whose smoothing length is h.
+    integer function first_with_h(h)
+      real(dp), intent(in) :: h
+      do first_with_h = 1, n - 1
+        if (particles%smoothing_length(first_with_h) == h) exit
+      end do
+    end function first_with_h
 
     !> The message for particle `culprit` (0: the particles as a whole), named by its
     !> place in the scene as built.

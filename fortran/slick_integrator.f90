@@ -5,10 +5,10 @@ module slick_integrator
   use slick_model, only: sph_model
   use slick_phases, only: phase_table
   use slick_particles, only: particle_set, reorder_particles
-  use slick_neighbours, only: pair_list, pairs_are_stale, cell_ranks, find_pairs
+  use slick_neighbours, only: pair_list, pairs_are_stale, cell_ranks, follow_ranks, search_pairs
   use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
                              equation_of_state, compute_rates
-  use slick_boundary, only: plane_set, collide_with_planes
+  use slick_boundary, only: plane_set, collide_particle
   implicit none
   private
   public :: solver_state, integrator_euler, integrator_symplectic_euler, integrator_leapfrog
@@ -83,12 +83,13 @@ contains
     associate (p => state%particles)
       state%support = real(kernel_support_factor, wp) * p%smoothing_length
       if (pairs_are_stale(p%pos, state%support, state%skin, p%moving, state%pairs)) then
-        call cell_ranks(p%pos, state%support, state%skin, p%moving, p%phase, state%phases, &
+        call cell_ranks(p%pos, state%support, state%skin, p%phase, state%phases, &
                         state%pairs, state%rank)
         call reorder_particles(p, state%rank)
         state%support(state%rank) = state%support
-        call find_pairs(p%pos, state%support, state%skin, p%moving, p%phase, state%phases, &
-                        state%pairs)
+        call follow_ranks(state%pairs, state%rank)
+        call search_pairs(p%pos, state%support, state%skin, p%moving, state%phases, &
+                          state%pairs)
       end if
       call evaluate_kernels(state%model, p%pos, p%smoothing_length, state%pairs)
       if (renormalise) then
@@ -110,7 +111,7 @@ contains
     type(solver_state), intent(inout) :: state
     integer :: n, impacts
     logical :: renormalise
-    real(dp) :: dt, kick
+    real(dp) :: dt
 
     dt = state%time_step
     renormalise = state%renormalise_every > 0
@@ -120,47 +121,68 @@ contains
 
     associate (p => state%particles, r => state%rates)
       n = p%moving
-      select case (state%integrator)
-      case (integrator_euler)
-        p%pos(1:n, :) = p%pos(1:n, :) + real(dt, hp) * p%vel(1:n, :)
-        p%vel(1:n, :) = p%vel(1:n, :) + real(dt * r%acceleration, wp)
-      case (integrator_symplectic_euler)
-        p%vel(1:n, :) = p%vel(1:n, :) + real(dt * r%acceleration, wp)
-        p%pos(1:n, :) = p%pos(1:n, :) + real(dt, hp) * p%vel(1:n, :)
-      case (integrator_leapfrog)
-        ! The kick to the half step (from the whole step by half a step at the start),
-        ! then the drift.
-        if (state%step == 0) then
-          p%vel_half = p%vel(1:n, :)
-          p%density_half = p%density(1:n)
-          p%smoothing_length_half = p%smoothing_length(1:n)
-          kick = 0.5_dp * dt
-        else
-          kick = dt
-        end if
-        p%vel_half = p%vel_half + real(kick * r%acceleration, wp)
-        p%density_half = p%density_half + real(kick * r%density, wp)
-        p%smoothing_length_half = p%smoothing_length_half + real(kick * r%smoothing_length, wp)
-        p%pos(1:n, :) = p%pos(1:n, :) + real(dt, hp) * p%vel_half
-      end select
-      if (state%integrator == integrator_leapfrog) then
-        call collide_with_planes(state%planes, state%restitution, state%radius, &
-                                 p%pos(1:n, :), p%vel_half, impacts)
-        ! The fields at the new whole step, predicted: what the next rates and the
-        ! output see.
-        p%vel(1:n, :) = p%vel_half + real(0.5_dp * dt * r%acceleration, wp)
-        p%density(1:n) = p%density_half + real(0.5_dp * dt * r%density, wp)
-        p%smoothing_length(1:n) = p%smoothing_length_half &
-                                  + real(0.5_dp * dt * r%smoothing_length, wp)
-      else
-        p%density(1:n) = p%density(1:n) + real(dt * r%density, wp)
-        p%smoothing_length(1:n) = p%smoothing_length(1:n) + real(dt * r%smoothing_length, wp)
-        call collide_with_planes(state%planes, state%restitution, state%radius, &
-                                 p%pos(1:n, :), p%vel(1:n, :), impacts)
-      end if
+      call update_fields(state%integrator, state%step, dt, state%planes, state%restitution, &
+                         state%radius, p, r, impacts)
     end associate
     state%collisions = state%collisions + impacts
     state%step = state%step + 1
   end subroutine advance
+
+  !> The explicit update of the moving particles over one step and their collisions
+  !> with the planes, shared among the threads (each particle on its own: the same
+  !> numbers for any thread count); `impacts` counts the collisions.
+  subroutine update_fields(integrator, step, dt, planes, restitution, radius, p, r, impacts)
+    integer, intent(in) :: integrator, step
+    real(dp), intent(in) :: dt, restitution, radius
+    type(plane_set), intent(in) :: planes
+    type(particle_set), intent(inout) :: p
+    type(rate_set), intent(in) :: r
+    integer, intent(out) :: impacts
+    integer :: a
+    real(dp) :: kick
+    ! The leapfrog starts from the whole step with half a kick.
+    kick = dt
+    if (integrator == integrator_leapfrog .and. step == 0) kick = 0.5_dp * dt
+    impacts = 0
+    !$omp parallel do schedule(static) reduction(+:impacts)
+    do a = 1, p%moving
+      select case (integrator)
+      case (integrator_euler)
+        p%pos(a, :) = p%pos(a, :) + real(dt, hp) * p%vel(a, :)
+        p%vel(a, :) = p%vel(a, :) + real(dt * r%acceleration(a, :), wp)
+      case (integrator_symplectic_euler)
+        p%vel(a, :) = p%vel(a, :) + real(dt * r%acceleration(a, :), wp)
+        p%pos(a, :) = p%pos(a, :) + real(dt, hp) * p%vel(a, :)
+      case (integrator_leapfrog)
+        ! The kick to the half step, then the drift.
+        if (step == 0) then
+          p%vel_half(a, :) = p%vel(a, :)
+          p%density_half(a) = p%density(a)
+          p%smoothing_length_half(a) = p%smoothing_length(a)
+        end if
+        p%vel_half(a, :) = p%vel_half(a, :) + real(kick * r%acceleration(a, :), wp)
+        p%density_half(a) = p%density_half(a) + real(kick * r%density(a), wp)
+        p%smoothing_length_half(a) = p%smoothing_length_half(a) &
+                                     + real(kick * r%smoothing_length(a), wp)
+        p%pos(a, :) = p%pos(a, :) + real(dt, hp) * p%vel_half(a, :)
+      end select
+      if (integrator == integrator_leapfrog) then
+        call collide_particle(planes, restitution, radius, p%pos, &
+                              p%vel_half, a, impacts)
+        ! The fields at the new whole step, predicted: what the next rates and the
+        ! output see.
+        p%vel(a, :) = p%vel_half(a, :) + real(0.5_dp * dt * r%acceleration(a, :), wp)
+        p%density(a) = p%density_half(a) + real(0.5_dp * dt * r%density(a), wp)
+        p%smoothing_length(a) = p%smoothing_length_half(a) &
+                                + real(0.5_dp * dt * r%smoothing_length(a), wp)
+      else
+        p%density(a) = p%density(a) + real(dt * r%density(a), wp)
+        p%smoothing_length(a) = p%smoothing_length(a) + real(dt * r%smoothing_length(a), wp)
+        call collide_particle(planes, restitution, radius, p%pos, p%vel, a, &
+                              impacts)
+      end if
+    end do
+    !$omp end parallel do
+  end subroutine update_fields
 
 end module slick_integrator

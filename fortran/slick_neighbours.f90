@@ -27,7 +27,8 @@ module slick_neighbours
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
-  public :: pair_block, pair_list, find_pairs, pairs_are_stale, cell_ranks, restore_pairs
+  public :: pair_block, pair_list, find_pairs, pairs_are_stale, cell_ranks, follow_ranks
+  public :: search_pairs, restore_pairs
 
   !> The pairs (i, j) of one interaction, grouped by i, groups by band.
   type :: pair_block
@@ -83,33 +84,41 @@ contains
     integer, intent(in) :: moving
     type(pair_list), intent(in) :: pairs
     real(hp) :: moved
+    real(wp) :: largest
+    integer :: a
     stale = .true.
     if (.not. allocated(pairs%pos_built) .or. pairs%skin /= skin) return
     if (size(pairs%pos_built, 1) /= size(pos, 1)) return
-    moved = sqrt(maxval(sum((pos(1:moving, :) - pairs%pos_built(1:moving, :))**2, dim=2)))
-    stale = 2.0_hp * moved + (maxval(support) - pairs%support_built) >= skin
+    moved = 0.0_hp
+    largest = 0.0_wp
+    !$omp parallel do schedule(static) reduction(max:moved, largest)
+    do a = 1, size(pos, 1)
+      if (a <= moving) moved = max(moved, sum((pos(a, :) - pairs%pos_built(a, :))**2))
+      largest = max(largest, support(a))
+    end do
+    !$omp end parallel do
+    stale = 2.0_hp * sqrt(moved) + (largest - pairs%support_built) >= skin
   end function pairs_are_stale
 
   !> The order the moving particles should take before a build: rank(k) is particle k's
   !> new place, by phase, then by cell (x slowest), then by its present place. Fixed
   !> particles keep theirs. With it a band's particles are neighbours in memory, and
-  !> threads working on different bands do not share cache lines.
-  subroutine cell_ranks(pos, support, skin, moving, phase, phases, pairs, rank)
+  !> threads working on different bands do not share cache lines. The particles stay
+  !> binned in `pairs` for search_pairs, once follow_ranks has renumbered them.
+  subroutine cell_ranks(pos, support, skin, phase, phases, pairs, rank)
     real(hp), intent(in) :: pos(:, :)
     real(wp), intent(in) :: support(:), skin
-    integer, intent(in) :: moving, phase(:)
+    integer, intent(in) :: phase(:)
     type(phase_table), intent(in) :: phases
     type(pair_list), intent(inout) :: pairs
     integer, intent(out) :: rank(:)
-    real(hp) :: cell_size, low(dims)
-    integer :: cells(dims), p, cell, k, next
-    call choose_grid(pos, support, skin, low, cell_size, cells)
-    call bin_particles(pos, support, low, cell_size, cells, phase, phases%count, pairs)
+    integer :: p, cell, k, next
+    call bin_for_search(pos, support, skin, phase, phases, pairs)
     rank = [(k, k = 1, size(pos, 1))]
     next = 0
     do p = 1, phases%count
       if (.not. phases%moves(p)) cycle
-      do cell = 1, product(cells)
+      do cell = 1, product(pairs%cells)
         do k = pairs%phase_start(p, cell), pairs%phase_start(p + 1, cell) - 1
           next = next + 1
           rank(pairs%cell_order(k)) = next
@@ -117,6 +126,30 @@ contains
       end do
     end do
   end subroutine cell_ranks
+
+  !> The bins of cell_ranks for the particles renumbered by `rank`: the same cells, the
+  !> same order within them.
+  subroutine follow_ranks(pairs, rank)
+    type(pair_list), intent(inout) :: pairs
+    integer, intent(in) :: rank(:)
+    pairs%cell_order = rank(pairs%cell_order)
+    pairs%cell_of(rank) = pairs%cell_of
+  end subroutine follow_ranks
+
+  !> The grid for the particles and the particles binned into it.
+  subroutine bin_for_search(pos, support, skin, phase, phases, pairs)
+    real(hp), intent(in) :: pos(:, :)
+    real(wp), intent(in) :: support(:), skin
+    integer, intent(in) :: phase(:)
+    type(phase_table), intent(in) :: phases
+    type(pair_list), intent(inout) :: pairs
+    real(hp) :: cell_size, low(dims)
+    integer :: cells(dims)
+    call choose_grid(pos, support, skin, low, cell_size, cells)
+    pairs%cells = cells
+    pairs%bands = cells(1)
+    call bin_particles(pos, support, low, cell_size, cells, phase, phases%count, pairs)
+  end subroutine bin_for_search
 
   !> Cells no smaller than the largest support plus the skin, over the particles' box.
   subroutine choose_grid(pos, support, skin, low, cell_size, cells)
@@ -151,8 +184,19 @@ contains
     integer, intent(in) :: moving, phase(:)
     type(phase_table), intent(in) :: phases
     type(pair_list), intent(inout) :: pairs
-    real(hp) :: cell_size, low(dims)
-    integer :: n, cells(dims), kind, share
+    call bin_for_search(pos, support, skin, phase, phases, pairs)
+    call search_pairs(pos, support, skin, moving, phases, pairs)
+  end subroutine find_pairs
+
+  !> find_pairs for particles already binned (bin_for_search, or cell_ranks and
+  !> follow_ranks).
+  subroutine search_pairs(pos, support, skin, moving, phases, pairs)
+    real(hp), intent(in) :: pos(:, :)
+    real(wp), intent(in) :: support(:), skin
+    integer, intent(in) :: moving
+    type(phase_table), intent(in) :: phases
+    type(pair_list), intent(inout) :: pairs
+    integer :: n, kind, share
 
     n = size(pos, 1)
     pairs%builds = pairs%builds + 1
@@ -167,12 +211,7 @@ contains
       pairs%block(kind)%count = 0
       if (.not. allocated(pairs%block(kind)%i)) call grow(pairs%block(kind), max(16, 8 * n))
     end do
-
-    call choose_grid(pos, support, skin, low, cell_size, cells)
-    pairs%cells = cells
-    pairs%bands = cells(1)
-    call bin_particles(pos, support, low, cell_size, cells, phase, phases%count, pairs)
-    call search_columns(cells, moving, skin, phases, pairs)
+    call search_columns(pairs%cells, moving, skin, phases, pairs)
 
     ! Joined in thread order, the threads' lists are those one thread finds in one pass
     ! over the columns, whatever the number of threads.
@@ -190,7 +229,7 @@ contains
         call find_groups(b)
       end associate
     end do
-  end subroutine find_pairs
+  end subroutine search_pairs
 
   !> Threads search runs of columns with about equal numbers of moving particles, one run
   !> each, into pairs%shares; column_end(kind, c) counts the pairs of kind `kind` found

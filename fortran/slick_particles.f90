@@ -63,24 +63,52 @@ contains
   subroutine reorder_particles(particles, rank)
     type(particle_set), intent(inout) :: particles
     integer, intent(in) :: rank(:)
-    integer :: d
+    integer :: order(size(rank)), k, d
+    order(rank) = [(k, k = 1, size(rank))]
     do d = 1, dims
-      particles%pos(rank, d) = particles%pos(:, d)
-      particles%vel(rank, d) = particles%vel(:, d)
+      call gather_hp(particles%pos(:, d), order)
+      call gather_wp(particles%vel(:, d), order)
       if (allocated(particles%vel_half)) &
-        particles%vel_half(rank(1:particles%moving), d) = particles%vel_half(:, d)
+        call gather_wp(particles%vel_half(:, d), order(1:particles%moving))
     end do
-    particles%density(rank) = particles%density
-    particles%mass(rank) = particles%mass
-    particles%smoothing_length(rank) = particles%smoothing_length
-    particles%pressure(rank) = particles%pressure
-    particles%sound_speed(rank) = particles%sound_speed
-    particles%phase(rank) = particles%phase
-    particles%id(rank) = particles%id
+    call gather_wp(particles%density, order)
+    call gather_wp(particles%mass, order)
+    call gather_wp(particles%smoothing_length, order)
+    call gather_wp(particles%pressure, order)
+    call gather_wp(particles%sound_speed, order)
+    particles%phase = particles%phase(order)
+    particles%id = particles%id(order)
     if (allocated(particles%density_half)) then
-      particles%density_half(rank(1:particles%moving)) = particles%density_half
-      particles%smoothing_length_half(rank(1:particles%moving)) = particles%smoothing_length_half
+      call gather_wp(particles%density_half, order(1:particles%moving))
+      call gather_wp(particles%smoothing_length_half, order(1:particles%moving))
     end if
   end subroutine reorder_particles
+
+  !> values = values(order), shared among the threads.
+  subroutine gather_wp(values, order)
+    real(wp), intent(inout) :: values(:)
+    integer, intent(in) :: order(:)
+    real(wp) :: work(size(values))
+    integer :: k
+    !$omp parallel do schedule(static)
+    do k = 1, size(values)
+      work(k) = values(order(k))
+    end do
+    !$omp end parallel do
+    values = work
+  end subroutine gather_wp
+
+  subroutine gather_hp(values, order)
+    real(hp), intent(inout) :: values(:)
+    integer, intent(in) :: order(:)
+    real(hp) :: work(size(values))
+    integer :: k
+    !$omp parallel do schedule(static)
+    do k = 1, size(values)
+      work(k) = values(order(k))
+    end do
+    !$omp end parallel do
+    values = work
+  end subroutine gather_hp
 
 end module slick_particles

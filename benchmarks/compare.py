@@ -1,0 +1,106 @@
+"""Two builds of slick_sph side by side on the same machine, in one run: the time loop of
+cr092 (the paper's 2,500 particles, 5,847 steps) and of a 1e5-particle version of it (30
+steps), on one and two threads, runs of the two builds alternating, medians of repeats.
+
+    python benchmarks/compare.py OLD_SLICK_SPH [NEW_SLICK_SPH] [--repeats 5]
+    python benchmarks/compare.py --commit REV     # builds REV's executable first
+
+NEW defaults to ./build/slick_sph. With --commit, REV is checked out into a temporary
+work tree and built there (meson, the same options as this build), so the comparison is
+with the code as it was. Prints a table (medians in s, particle-steps/s, new/old) and
+writes it to benchmarks/compare.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "compare.json"
+PAPER_DT, PAPER_DX = 1.41e-4, 0.02
+
+
+def cases(directory: Path) -> dict[str, tuple[Path, int, int]]:
+    """name -> (case file, particles, steps)."""
+    dx = 1.0 / 316
+    dt = PAPER_DT * dx / PAPER_DX
+    large = directory / "scale1e5.nml"
+    large.write_text(f"&scene particle_spacing = {dx!r} /\n"
+                     f"&time time_step = {dt!r}, end_time = {30.5 * dt!r} /\n"
+                     "&output progress = .false., series_every = 1000000 /\n")
+    paper = directory / "cr092.nml"
+    paper.write_text((ROOT / "cases" / "cr092.nml").read_text()
+                     + "\n&output progress = .false. /\n")
+    return {"cr092": (paper, 2500, 5847), "1e5 particles": (large, 316 * 316, 31)}
+
+
+def loop_time(executable: Path, case: Path, threads: int, work: Path) -> float:
+    """The time loop of one run, in s, from the run's summary."""
+    completed = subprocess.run([str(executable), str(case)], cwd=work, capture_output=True,
+                               text=True, env={**os.environ, "OMP_NUM_THREADS": str(threads)})
+    if completed.returncode != 0:
+        sys.exit(f"{executable} {case}: {completed.stderr.strip()}")
+    summary = json.loads((work / "runs" / case.stem / "summary.json").read_text())
+    return float(summary["loop_time_s"])
+
+
+def build_commit(revision: str, directory: Path) -> Path:
+    """slick_sph of `revision`, built with meson in a work tree under `directory`."""
+    tree = directory / "tree"
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), revision],
+                   check=True, capture_output=True)
+    subprocess.run(["meson", "setup", str(tree / "build"), str(tree), "-Dbuildtype=release",
+                    "-Db_ndebug=if-release"], check=True, capture_output=True)
+    subprocess.run(["ninja", "-C", str(tree / "build"), "slick_sph"], check=True,
+                   capture_output=True)
+    return tree / "build" / "slick_sph"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("old", nargs="?", type=Path, help="the build to compare against")
+    parser.add_argument("new", nargs="?", type=Path, default=ROOT / "build" / "slick_sph")
+    parser.add_argument("--commit", help="build this revision as the old build")
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    if (args.old is None) == (args.commit is None):
+        parser.error("give OLD_SLICK_SPH or --commit REV")
+    with tempfile.TemporaryDirectory(prefix="pyslick-compare-") as scratch:
+        work = Path(scratch)
+        old = build_commit(args.commit, work) if args.commit else args.old.resolve()
+        builds = {"old": old, "new": args.new.resolve()}
+        rows = []
+        for name, (case, particles, steps) in cases(work).items():
+            for threads in (1, 2):
+                times = {label: [] for label in builds}
+                for _ in range(args.repeats):
+                    for label, executable in builds.items():
+                        times[label].append(loop_time(executable, case, threads, work))
+                medians = {label: statistics.median(t) for label, t in times.items()}
+                rows.append({"case": name, "threads": threads, "particles": particles,
+                             "steps": steps, "times": times, "medians": medians})
+                print(f"{name:14s} {threads} thread(s): old {medians['old']:.3f} s, "
+                      f"new {medians['new']:.3f} s, new/old {medians['new'] / medians['old']:.3f}",
+                      flush=True)
+        if args.commit:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                            str(work / "tree")], capture_output=True)
+    for case in {row["case"] for row in rows}:
+        one, two = (next(r for r in rows if r["case"] == case and r["threads"] == t)
+                    for t in (1, 2))
+        for label in ("old", "new"):
+            print(f"{case}: two threads {one['medians'][label] / two['medians'][label]:.2f}x "
+                  f"({label})")
+    RESULTS.write_text(json.dumps({"old": str(builds["old"]) if not args.commit else args.commit,
+                                   "new": str(builds["new"]), "rows": rows}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
