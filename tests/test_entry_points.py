@@ -165,18 +165,24 @@ def test_reduced_gravity_spreads_slower(small_case, tmp_path, monkeypatch):
     assert reduced.diameter_final < full.diameter_final
 
 
-def test_thread_count_does_not_change_a_bit(executable, small_case, tmp_path):
-    import os
-    import subprocess
+def test_python_threads_run_while_the_solver_does(small_case, tmp_path, monkeypatch):
+    # pyslick.run lets go of the GIL in the solver (f2py threadsafe): another Python
+    # thread keeps running meanwhile.
+    import threading
+    import time
 
-    outputs = []
-    for threads in ("1", "2"):
-        folder = tmp_path / f"threads{threads}"
-        folder.mkdir()
-        env = dict(os.environ, OMP_NUM_THREADS=threads)
-        completed = subprocess.run([str(executable), str(small_case)], cwd=folder, env=env,
-                                   capture_output=True, text=True)
-        assert completed.returncode == 0, completed.stderr
-        outputs.append([(folder / "runs" / "small" / name).read_bytes()
-                        for name in ("series.csv", "particles.csv")])
-    assert outputs[0] == outputs[1]
+    monkeypatch.chdir(tmp_path)
+    results = []
+    worker = threading.Thread(target=lambda: results.append(pyslick.run(
+        small_case, quiet=True, particle_spacing=0.04, time_step=2.5e-4, end_time=0.5)))
+    ticks = 0
+    start = time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    elapsed = time.perf_counter() - start
+    assert results and results[0].status == "completed"
+    assert elapsed > 0.2, "the run was too short to tell"
+    # With the GIL held by the solver the loop would stand still until the run ended.
+    assert ticks > 0.3 * elapsed / 0.001

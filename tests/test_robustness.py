@@ -119,6 +119,7 @@ def test_python_command_reports_an_interruption(tmp_path):
     ("av_alpha", "belongs to another case"),
     ("damage", "damaged"),
     ("shorter", "after end_time"),
+    ("precision", "precision"),
 ])
 def test_resume_refuses_what_it_cannot_continue(executable, tmp_path, change, words):
     case = long_case(tmp_path, "c", 0.05, checkpoint=100 if change else 0)
@@ -130,6 +131,13 @@ def test_resume_refuses_what_it_cannot_continue(executable, tmp_path, change, wo
         checkpoint.write_bytes(checkpoint.read_bytes()[:5000])
     elif change == "shorter":
         case.write_text(case.read_text().replace("end_time = 0.05", "end_time = 0.01"))
+    elif change == "precision":
+        # As a build of another precision (meson option precision) would have written it:
+        # the precision's name stands after the 21-byte magic.
+        data = bytearray(checkpoint.read_bytes())
+        current = bytes(data[21:29]).decode().strip()
+        data[21:29] = (b"single  " if current != "single" else b"double  ")
+        checkpoint.write_bytes(bytes(data))
     completed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
                                capture_output=True, text=True, timeout=120)
     assert completed.returncode in (3, 5), completed.stderr
