@@ -48,6 +48,7 @@ solver_sources = generated + files(
   'fortran/slick_equations.f90',
   'fortran/slick_boundary.f90',
   'fortran/slick_health.f90',
+  'fortran/slick_profile.f90',
   'fortran/slick_scene.f90',
   'fortran/slick_files.f90',
   'fortran/slick_signals.f90',

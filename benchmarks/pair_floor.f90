@@ -11,8 +11,13 @@
 !>               2 with the laminar term, 6 and the CSPM moments) over a full list (each
 !>               pair twice, from both sides), so a particle only gathers and never
 !>               scatters, the inner loops under `!$omp simd`: the form that vectorises;
+!>   cell_gather the same work as all_full without a list: each particle gathers from
+!>               the particles of the 3 x 3 cells around it, which stand in three
+!>               contiguous runs once the particles are in cell order (DualSPHysics' CPU
+!>               form); candidates beyond the support add exactly zero, branch-free;
 !>   solver      the same work done by the solver's own passes (evaluate_kernels,
-!>               renormalise_density, compute_rates of slick_equations), on one thread.
+!>               renormalise_density, compute_rates of slick_equations: the half list,
+!>               each pair once, added to both particles by bands), on one thread.
 !>
 !> `pair_floor loops SKIN` times the first two, `pair_floor solver SKIN` the third (SKIN
 !> as a fraction of the support 2h); each prints lines "form pairs ns-per-pair check".
@@ -22,7 +27,7 @@
 module pair_floor_loops
   implicit none
   private
-  public :: wp, plain_half, all_full
+  public :: wp, plain_half, all_full, cell_gather
 
   !> Working precision of the loops (see benchmarks/pair_floor.py).
   integer, parameter :: wp = kind(1.0d0)
@@ -135,23 +140,84 @@ contains
     end do
   end subroutine all_full
 
+  !> all_full's work with each particle's candidates in runs(1, r, a) .. runs(2, r, a),
+  !> r = 1..3, of the particles in cell order: no list, every candidate evaluated.
+  pure subroutine cell_gather(runs, x, y, h, vx, vy, mass, rho, c, p_rho2, vol, nu, shepard, &
+                              sums)
+    integer, intent(in) :: runs(:, :, :)
+    real(wp), intent(in) :: x(:), y(:), h(:), vx(:), vy(:), mass(:), rho(:), c(:), p_rho2(:)
+    real(wp), intent(in) :: vol(:), nu(:)
+    real(wp), intent(inout) :: shepard(:, :), sums(:, :)
+    integer :: a, b, r
+    real(wp) :: dx, dy, r2, h_ab, w, f, dvx, dvy, v_dot_x, chi, pressure, viscous, laminar
+    real(wp) :: s1, s2, t1, t2, t3, t4, t5, t6, t7
+    do a = 1, size(x)
+      s1 = 0.0_wp
+      s2 = 0.0_wp
+      do r = 1, 3
+        !$omp simd reduction(+:s1, s2)
+        do b = runs(1, r, a), runs(2, r, a)
+          w = kernel_w(sqrt((x(a) - x(b))**2 + (y(a) - y(b))**2), 0.5_wp * (h(a) + h(b)))
+          s1 = s1 + mass(b) * w
+          s2 = s2 + vol(b) * w
+        end do
+      end do
+      shepard(a, 1) = s1
+      shepard(a, 2) = s2
+    end do
+    do a = 1, size(x)
+      t1 = 0.0_wp; t2 = 0.0_wp; t3 = 0.0_wp; t4 = 0.0_wp; t5 = 0.0_wp; t6 = 0.0_wp
+      t7 = 0.0_wp
+      do r = 1, 3
+        !$omp simd reduction(+:t1, t2, t3, t4, t5, t6, t7)
+        do b = runs(1, r, a), runs(2, r, a)
+          dx = x(a) - x(b)
+          dy = y(a) - y(b)
+          r2 = dx * dx + dy * dy
+          h_ab = 0.5_wp * (h(a) + h(b))
+          f = kernel_f(sqrt(r2), h_ab)
+          dvx = vx(a) - vx(b)
+          dvy = vy(a) - vy(b)
+          v_dot_x = dvx * dx + dvy * dy
+          pressure = (p_rho2(a) + p_rho2(b)) * f
+          chi = h_ab * min(v_dot_x, 0.0_wp) / (r2 + epsilon * h_ab**2)
+          viscous = -alpha * 0.5_wp * (c(a) + c(b)) * chi / (0.5_wp * (rho(a) + rho(b))) * f
+          laminar = 2.0_wp * r2 * f / (r2 + epsilon * h_ab**2)
+          t1 = t1 + mass(b) * v_dot_x * f
+          t2 = t2 - mass(b) * pressure * dx
+          t3 = t3 - mass(b) * pressure * dy
+          t4 = t4 - mass(b) * viscous * dx + nu(a) * vol(b) * laminar * dvx
+          t5 = t5 - mass(b) * viscous * dy + nu(a) * vol(b) * laminar * dvy
+          t6 = t6 - vol(b) * dx * dx * f
+          t7 = t7 - vol(b) * dy * dy * f
+        end do
+      end do
+      sums(a, :) = [t1, t2, t3, t4, t5, t6, t7]
+    end do
+  end subroutine cell_gather
+
 end module pair_floor_loops
 
 program pair_floor
-  use slick_kinds, only: dp
-  use slick_particles, only: particle_set, allocate_particles
-  use slick_neighbours, only: pair_list, find_pairs
-  use slick_equations, only: sph_model, rate_set, allocate_rates, evaluate_kernels, &
-                             renormalise_density, equation_of_state, compute_rates
-  use pair_floor_loops, only: wp, plain_half, all_full
+  use slick_kinds, only: hp, wp_solver => wp
+  use slick_model, only: sph_model
+  use slick_phases, only: phase_table, add_phase
+  use slick_particles, only: particle_set, allocate_particles, reorder_particles
+  use slick_neighbours, only: pair_list, cell_ranks, follow_ranks, search_pairs
+  use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
+                             equation_of_state, compute_rates
+  use pair_floor_loops, only: wp, plain_half, all_full, cell_gather
   implicit none
+  integer, parameter :: dp = kind(1.0d0)
   integer, parameter :: side = 50, n = side * side, repeats = 2000
   real(dp), parameter :: spacing = 0.02_dp, h0 = 1.3_dp * spacing
   type(particle_set) :: particles
+  type(phase_table) :: phases
   type(pair_list) :: pairs
-  integer, allocatable :: start(:), partner(:), filled(:)
+  integer, allocatable :: start(:), partner(:), filled(:), runs(:, :, :)
   real(dp) :: jitter(n, 4), skin
-  integer :: a, k, inside
+  real(wp_solver) :: support(n)
+  integer :: a, k, inside, rank(n)
   character(len=16) :: form, skin_text
 
   call get_command_argument(1, form)
@@ -159,41 +225,71 @@ program pair_floor
   read (skin_text, *) skin
   call random_seed(put=[(12345 + a, a = 1, 64)])
   call random_number(jitter)
-  call allocate_particles(particles, n, n)
+  call add_phase(phases, 'oil', .true., 850.0_dp, 0.85e5_dp, 7.0_dp, 3.32e-3_dp)
+  call allocate_particles(particles, [n], 1)
   do a = 1, n
-    particles%x(a) = spacing * (mod(a - 1, side) + 0.1_dp * (jitter(a, 1) - 0.5_dp))
-    particles%y(a) = spacing * ((a - 1) / side + 0.1_dp * (jitter(a, 2) - 0.5_dp))
+    particles%pos(a, 1) = spacing * (mod(a - 1, side) + 0.1_dp * (jitter(a, 1) - 0.5_dp))
+    particles%pos(a, 2) = spacing * ((a - 1) / side + 0.1_dp * (jitter(a, 2) - 0.5_dp))
   end do
-  particles%smoothing_length = h0
-  particles%vx = 0.1_dp * (jitter(:, 3) - 0.5_dp)
-  particles%vy = 0.1_dp * (jitter(:, 4) - 0.5_dp)
-  particles%mass = 850.0_dp * spacing**2
-  particles%density = 850.0_dp * (1.0_dp + 0.01_dp * jitter(:, 1))
+  particles%smoothing_length = real(h0, wp_solver)
+  particles%vel(:, 1) = real(0.1_dp * (jitter(:, 3) - 0.5_dp), wp_solver)
+  particles%vel(:, 2) = real(0.1_dp * (jitter(:, 4) - 0.5_dp), wp_solver)
+  particles%mass = real(850.0_dp * spacing**2, wp_solver)
+  particles%density = real(850.0_dp * (1.0_dp + 0.01_dp * jitter(:, 1)), wp_solver)
 
-  ! The solver's list: pairs closer than 2h plus the skin, each once.
-  call find_pairs(particles%x, particles%y, spread(2.0_dp * h0, 1, n), skin * 2.0_dp * h0, &
-                  n, pairs)
-  inside = count((particles%x(pairs%i(1:pairs%count)) - particles%x(pairs%j(1:pairs%count)))**2 &
-                 + (particles%y(pairs%i(1:pairs%count)) - particles%y(pairs%j(1:pairs%count)))**2 &
-                 < (2.0_dp * h0)**2)
-  ! The same pairs as a full list: each particle's partners together, in either order.
-  allocate (start(n + 1), partner(2 * pairs%count), filled(n))
-  filled = 0
-  do k = 1, pairs%count
-    filled(pairs%i(k)) = filled(pairs%i(k)) + 1
-    filled(pairs%j(k)) = filled(pairs%j(k)) + 1
-  end do
-  start(1) = 1
-  do a = 1, n
-    start(a + 1) = start(a) + filled(a)
-  end do
-  filled = start(1:n)
-  do k = 1, pairs%count
-    partner(filled(pairs%i(k))) = pairs%j(k)
-    filled(pairs%i(k)) = filled(pairs%i(k)) + 1
-    partner(filled(pairs%j(k))) = pairs%i(k)
-    filled(pairs%j(k)) = filled(pairs%j(k)) + 1
-  end do
+  ! The solver's list, as the solver builds it: the particles put in cell order, then
+  ! the pairs closer than 2h plus the skin, each once.
+  support = real(2.0_dp * h0, wp_solver)
+  call cell_ranks(particles%pos, support, real(skin * 2.0_dp * h0, wp_solver), &
+                  particles%phase, phases, pairs, rank)
+  call reorder_particles(particles, rank)
+  call follow_ranks(pairs, rank)
+  call search_pairs(particles%pos, support, real(skin * 2.0_dp * h0, wp_solver), n, phases, &
+                    pairs)
+  associate (b => pairs%block(1), x => particles%pos(:, 1), y => particles%pos(:, 2))
+    inside = count((x(b%i(1:b%count)) - x(b%j(1:b%count)))**2 &
+                   + (y(b%i(1:b%count)) - y(b%j(1:b%count)))**2 < (2.0_dp * h0)**2)
+    ! The same pairs as a full list: each particle's partners together, in either order.
+    allocate (start(n + 1), partner(2 * b%count), filled(n))
+    filled = 0
+    do k = 1, b%count
+      filled(b%i(k)) = filled(b%i(k)) + 1
+      filled(b%j(k)) = filled(b%j(k)) + 1
+    end do
+    start(1) = 1
+    do a = 1, n
+      start(a + 1) = start(a) + filled(a)
+    end do
+    filled = start(1:n)
+    do k = 1, b%count
+      partner(filled(b%i(k))) = b%j(k)
+      filled(b%i(k)) = filled(b%i(k)) + 1
+      partner(filled(b%j(k))) = b%i(k)
+      filled(b%j(k)) = filled(b%j(k)) + 1
+    end do
+  end associate
+  ! Each particle's three runs of candidates: the cells above, at and below its own in
+  ! each of the three columns around it (cells are numbered with y fastest).
+  allocate (runs(2, 3, n))
+  block
+    integer :: cell, column, row, other, columns, rows
+    columns = pairs%cells(1)
+    rows = pairs%cells(2)
+    do a = 1, n
+      cell = pairs%cell_of(a) - 1
+      column = cell / rows
+      row = mod(cell, rows)
+      do k = 1, 3
+        other = min(max(column + k - 2, 0), columns - 1)
+        if (column + k - 2 /= other) then
+          runs(:, k, a) = [1, 0]
+          cycle
+        end if
+        runs(1, k, a) = pairs%phase_start(1, other * rows + max(row - 1, 0) + 1)
+        runs(2, k, a) = pairs%phase_start(2, other * rows + min(row + 1, rows - 1) + 1) - 1
+      end do
+    end do
+  end block
 
   select case (form)
   case ('loops')
@@ -210,7 +306,7 @@ contains
   subroutine report(name, seconds, check)
     character(len=*), intent(in) :: name
     real(dp), intent(in) :: seconds, check
-    print '(a, 1x, i0, 1x, i0, 1x, f0.3, 1x, es12.5)', name, inside, pairs%count, &
+    print '(a, 1x, i0, 1x, i0, 1x, f0.3, 1x, es12.5)', name, inside, pairs%block(1)%count, &
       1.0e9_dp * seconds / repeats / inside, check
   end subroutine report
 
@@ -219,31 +315,37 @@ contains
     real(wp) :: shepard(n, 2), sums(n, 7)
     integer(8) :: t0, t1, rate
     integer :: rep, variant
-    x = real(particles%x, wp); y = real(particles%y, wp)
+    character(len=11), parameter :: names(3) = ['plain_half ', 'all_full   ', 'cell_gather']
+    x = real(particles%pos(:, 1), wp); y = real(particles%pos(:, 2), wp)
     h = real(particles%smoothing_length, wp)
-    vx = real(particles%vx, wp); vy = real(particles%vy, wp)
+    vx = real(particles%vel(:, 1), wp); vy = real(particles%vel(:, 2), wp)
     mass = real(particles%mass, wp); rho = real(particles%density, wp)
     c = 31.6_wp
     p_rho2 = 0.85e5_wp * ((rho / 850.0_wp)**7 - 1.0_wp) / rho**2
     vol = mass / rho
     nu = 3.32e-3_wp / rho
-    do variant = 1, 2
+    do variant = 1, 3
       call system_clock(t0, rate)
       do rep = 1, repeats
         shepard = 0.0_wp; sums = 0.0_wp; drho = 0.0_wp; ax = 0.0_wp; ay = 0.0_wp
-        if (variant == 1) then
-          call plain_half(pairs%i(1:pairs%count), pairs%j(1:pairs%count), x, y, h, vx, vy, &
-                          mass, rho, c, p_rho2, drho, ax, ay)
-        else
+        select case (variant)
+        case (1)
+          associate (b => pairs%block(1))
+            call plain_half(b%i(1:b%count), b%j(1:b%count), x, y, h, vx, vy, mass, rho, c, &
+                            p_rho2, drho, ax, ay)
+          end associate
+        case (2)
           call all_full(start, partner, x, y, h, vx, vy, mass, rho, c, p_rho2, vol, nu, &
                         shepard, sums)
-        end if
+        case (3)
+          call cell_gather(runs, x, y, h, vx, vy, mass, rho, c, p_rho2, vol, nu, shepard, sums)
+        end select
         ! A dependence of the next repeat on this one, so no repeat can be skipped.
         vx(1) = vx(1) + 1.0e-30_wp * (ax(1) + sums(1, 4))
       end do
       call system_clock(t1)
-      call report(merge('plain_half', 'all_full  ', variant == 1), &
-                  real(t1 - t0, dp) / rate, real(sum(drho) + sum(sums(:, 1)), dp))
+      call report(trim(names(variant)), real(t1 - t0, dp) / rate, &
+                  real(sum(drho) + sum(sums(:, 1)), dp))
     end do
   end subroutine time_loops
 
@@ -252,18 +354,18 @@ contains
     type(rate_set) :: rates
     integer(8) :: t0, t1, rate
     integer :: rep
-    model%dynamic_viscosity = 3.32e-3_dp
-    call allocate_rates(rates, n)
-    call equation_of_state(model, particles)
+    call start_scheme(model, particles, rates)
+    call equation_of_state(phases, particles)
     call system_clock(t0, rate)
     do rep = 1, repeats
-      call evaluate_kernels(model, particles%x, particles%y, particles%smoothing_length, pairs)
+      call evaluate_kernels(model, particles%pos, particles%smoothing_length, pairs)
       call renormalise_density(model, particles, pairs, rates)
-      call compute_rates(model, particles, pairs, rates)
-      particles%vx(1) = particles%vx(1) + 1.0e-30_dp * rates%ax(1)
+      call compute_rates(model, phases, particles, pairs, rates)
+      particles%vel(1, 1) = particles%vel(1, 1) + real(1.0e-30_dp * rates%acceleration(1, 1), &
+                                                       wp_solver)
     end do
     call system_clock(t1)
-    call report('solver', real(t1 - t0, dp) / rate, sum(rates%density))
+    call report('solver', real(t1 - t0, dp) / rate, real(sum(rates%density), dp))
   end subroutine time_solver
 
 end program pair_floor

@@ -238,8 +238,8 @@ def report(results, finest):
         lines.append(f"| {r['threads']} | {r['loop_time']:.3f} ({', '.join(f'{t:.2f}' for t in r['loop_times'])}) "
                      f"| {r['particle_steps_per_second']:.3e} | {r['diameter']:.4f} |")
     lines += ["", f"Speed-up with 2 threads: {paper[0]['loop_time'] / paper[1]['loop_time']:.2f}x. "
-              "The results of 1 and 2 threads are identical to the last bit (the pair sums are "
-              "cut into max(2, threads) chunks; tested in tests/test_entry_points.py).", ""]
+              "Any number of threads gives the same results to the last bit (the pair sums go "
+              "by bands of cells; tested for 1 to 4 threads in tests/test_threads.py).", ""]
 
     lines += ["## Cost per particle-step from 1e3 to 1e6 particles", "",
               "The paper's scene at dx = 1/side, 30 steps of dt = 1.41e-4 dx/0.02; loop times are "

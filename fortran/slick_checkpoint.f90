@@ -12,7 +12,7 @@
 !> It holds the effective case it belongs to and the build's precision; a checkpoint of
 !> another case, or of a build of another precision, is refused.
 module slick_checkpoint
-  use slick_kinds, only: dp, hp, wp, dims, message_length, precision_name
+  use slick_kinds, only: dp, dims, message_length, precision_name
   use slick_status, only: status_ok, status_bad_value, status_missing_file
   use slick_case, only: variable_count, variable_name, variable_is_free
   use slick_phases, only: interaction_count
@@ -66,10 +66,11 @@ contains
   end function case_fingerprint
 
   !> Write the state after state%step steps, with the series rows so far.
-  subroutine write_checkpoint(path, fingerprint, state, series, health, status, message)
+  subroutine write_checkpoint(path, fingerprint, state, series, profile, health, status, &
+                              message)
     character(len=*), intent(in) :: path, fingerprint
     type(solver_state), intent(in) :: state
-    real(dp), intent(in) :: series(:, :)
+    real(dp), intent(in) :: series(:, :), profile(:, :)
     type(health_record), intent(in) :: health
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
@@ -95,22 +96,25 @@ contains
         end do
         if (ios == 0 .and. allocated(p%vel_half)) write (unit, iostat=ios, iomsg=io_message) &
           p%vel_half, p%density_half, p%smoothing_length_half
-        if (ios == 0) write (unit, iostat=ios, iomsg=io_message) series, health
+        if (ios == 0) write (unit, iostat=ios, iomsg=io_message) series, size(profile, 1), &
+          profile, health
       end associate
     end if
     call finish(path, unit, ios, io_message, status, message)
   end subroutine write_checkpoint
 
-  !> Restore `state` (built for the same case) and the series from a checkpoint taken
-  !> at most `last_step` steps in. `rows` is how many series rows it held; `series`
-  !> must have room for them.
-  subroutine read_checkpoint(path, fingerprint, last_step, state, series, rows, health, &
-                             status, message)
+  !> Restore `state` (built for the same case), the series and the profiles from a
+  !> checkpoint taken at most `last_step` steps in. `rows` is how many series rows it
+  !> held; `series` must have room for them. `profile` gets its profile_rows rows.
+  subroutine read_checkpoint(path, fingerprint, last_step, state, series, rows, profile, &
+                             profile_rows, health, status, message)
     character(len=*), intent(in) :: path, fingerprint
     integer, intent(in) :: last_step
     type(solver_state), intent(inout) :: state
     real(dp), intent(inout) :: series(:, :)
     integer, intent(out) :: rows
+    real(dp), allocatable, intent(inout) :: profile(:, :)
+    integer, intent(out) :: profile_rows
     type(health_record), intent(out) :: health
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
@@ -125,6 +129,7 @@ contains
     status = status_ok
     message = ''
     rows = 0
+    profile_rows = 0
     open (newunit=unit, file=path, access='stream', form='unformatted', status='old', &
           action='read', iostat=ios, iomsg=io_message)
     if (ios /= 0) then
@@ -186,7 +191,14 @@ contains
       end do
       if (ios == 0 .and. allocated(p%vel_half)) read (unit, iostat=ios, iomsg=io_message) &
         p%vel_half, p%density_half, p%smoothing_length_half
-      if (ios == 0) read (unit, iostat=ios, iomsg=io_message) series(1:rows, :), health
+      if (ios == 0) read (unit, iostat=ios, iomsg=io_message) series(1:rows, :), profile_rows
+      if (ios == 0 .and. profile_rows < 0) ios = -1
+      if (ios == 0) then
+        columns = size(profile, 2)
+        deallocate (profile)
+        allocate (profile(profile_rows, columns))
+        read (unit, iostat=ios, iomsg=io_message) profile, health
+      end if
     end associate
     close (unit)
     if (ios /= 0) then

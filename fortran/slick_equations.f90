@@ -19,7 +19,7 @@ module slick_equations
   use slick_phases, only: phase_table, interaction_count, interaction_same_fluid, &
                           partner_receives
   use slick_particles, only: particle_set
-  use slick_neighbours, only: pair_list, pair_block
+  use slick_neighbours, only: pair_list
   use slick_pair_loops, only: pair_loop_id, run_pair_loop, shepard_sums
   implicit none
   private

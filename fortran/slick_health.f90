@@ -58,7 +58,7 @@ contains
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
     integer :: n, a, b, k, pair, plane, worst_density, worst_courant, smallest_h, kind
-    real(dp) :: deviation, courant, mean, distance, deepest, finite_sum, local, h_min
+    real(dp) :: deviation, courant, mean, deepest, finite_sum, local, h_min
     real(dp) :: off, closest, rest_density(size(phases%rest_density))
     real(wp) :: shortest
     integer(i8) :: inside

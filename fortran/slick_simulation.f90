@@ -10,6 +10,7 @@ module slick_simulation
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
   use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction
   use slick_fay, only: paper_fay_diameter
+  use slick_profile, only: thickness_profile, slick_extent
   use slick_particles, only: particle_set
   use slick_scene, only: build_model, build_phases, build_particles, build_planes
   use slick_equations, only: equation_of_state
@@ -22,16 +23,20 @@ module slick_simulation
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
-  public :: run_record, run_case, slick_diameter, time_step_limit, series_names
+  public :: run_record, run_case, slick_diameter, time_step_limit, series_names, profile_names
 
   type :: run_record
     integer :: oil_particles = 0
+    integer :: moving_particles = 0          !< oil and moving water: the work of a step
     integer :: water_particles = 0
     integer :: steps = 0
     integer :: collisions = 0
     integer :: neighbour_builds = 0          !< how often the neighbour list was rebuilt
     !> One row per stored step, the columns of series_names.
     real(dp), allocatable :: series(:, :)
+    !> The oil's thickness profiles: rows (time s, x m, thickness m), profile_rows of them.
+    real(dp), allocatable :: profile(:, :)
+    integer :: profile_rows = 0
     type(particle_set) :: particles          !< the state at the end of the run
     real(dp) :: wall_time = 0.0_dp           !< s, set-up, time loop and output
     real(dp) :: loop_time = 0.0_dp           !< s, the time loop alone
@@ -46,14 +51,21 @@ module slick_simulation
   end type run_record
 
   !> The columns of series.csv: time (s), the paper's diameter D (twice the largest
-  !> distance of an oil particle from the spreading centre) and the oil's leftmost and
-  !> rightmost centres (m).
-  character(len=*), parameter :: series_names(4) = [character(len=16) :: 'time_s', &
-    'diameter_m', 'left_front_m', 'right_front_m']
+  !> distance of an oil particle from the spreading centre), the oil's leftmost and
+  !> rightmost centres (m), and the slick's extent from its thickness profile (m,
+  !> slick_profile).
+  character(len=*), parameter :: series_names(5) = [character(len=16) :: 'time_s', &
+    'diameter_m', 'left_front_m', 'right_front_m', 'extent_m']
+
+  !> The columns of profile.csv: the oil's thickness (m) against x (m, the bin's centre)
+  !> at each profile's time (s).
+  character(len=*), parameter :: profile_names(3) = [character(len=16) :: 'time_s', 'x_m', &
+    'thickness_m']
 
   !> The files a finished run leaves; removed at the start so no stale set survives.
-  character(len=*), parameter :: output_files(4) = &
-    [character(len=16) :: 'summary.json', 'series.csv', 'particles.csv', 'case.nml']
+  character(len=*), parameter :: output_files(5) = &
+    [character(len=16) :: 'summary.json', 'series.csv', 'particles.csv', 'case.nml', &
+     'profile.csv']
 
 contains
 
@@ -70,6 +82,7 @@ contains
     type(solver_state) :: state
     type(health_limits) :: limits
     character(len=:), allocatable :: case_text, fingerprint
+    real(dp), allocatable :: thickness(:)
     integer :: total_steps, rows, next_progress, k
     integer(i8) :: clock_start, clock_now, clock_rate, loop_start
     logical :: ok, echo
@@ -92,6 +105,7 @@ contains
                       * case%sph%smoothing_ratio * case%scene%particle_spacing, kind(state%skin))
     call start_solver(state)
     record%oil_particles = state%particles%last(1)
+    record%moving_particles = state%particles%moving
     record%water_particles = state%particles%count - state%particles%last(1)
 
     record%directory = trim(case%output%output_root)//'/'//trim(case%output%run_name)
@@ -128,13 +142,13 @@ contains
 
     total_steps = max(1, ceiling(case%time%end_time / state%time_step - 1.0e-9_dp))
     rows = total_steps / case%output%series_every + 2
-    allocate (record%series(rows, size(series_names)))
+    allocate (record%series(rows, size(series_names)), record%profile(0, size(profile_names)))
     rows = 0
     call store_row()
     if (resume) then
       call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, &
-                           total_steps, state, record%series, rows, record%health, status, &
-                           message)
+                           total_steps, state, record%series, rows, record%profile, &
+                           record%profile_rows, record%health, status, message)
       if (status /= status_ok) then
         call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
         return
@@ -161,6 +175,9 @@ contains
       end if
       if (mod(state%step, case%output%series_every) == 0 .or. state%step == total_steps) &
         call store_row()
+      if (case%output%profile_every > 0) then
+        if (mod(state%step, case%output%profile_every) == 0) call store_profile()
+      end if
       if (case%output%snapshot_every > 0) then
         if (mod(state%step, case%output%snapshot_every) == 0) call snapshot()
         if (status /= status_ok) exit
@@ -194,6 +211,12 @@ contains
     record%collisions = state%collisions
     record%neighbour_builds = state%pairs%builds
 
+    ! The final profile, unless the schedule just took it.
+    if (record%profile_rows == 0) then
+      call store_profile()
+    else if (record%profile(record%profile_rows, 1) < state%step * state%time_step) then
+      call store_profile()
+    end if
     ! Pressure and sound speed of the final density, for the particle file.
     call equation_of_state(state%phases, state%particles)
     record%particles = state%particles
@@ -206,6 +229,10 @@ contains
                       status, message)
     if (status == status_ok) call write_particles(trim(record%directory)//'/particles.csv', &
                                                   record%particles, status, message)
+    if (status == status_ok) call write_series(trim(record%directory)//'/profile.csv', &
+                                               profile_names, &
+                                               record%profile(1:record%profile_rows, :), &
+                                               status, message)
     if (status == status_ok) then
       call replace_file(trim(record%directory)//'/case.nml'//partial_suffix, &
                         trim(record%directory)//'/case.nml', ok)
@@ -238,7 +265,8 @@ contains
       if (mod(state%step, case%output%series_every) /= 0 .and. &
           record%series(rows, 1) == state%step * state%time_step) kept = rows - 1
       call write_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, state, &
-                            record%series(1:kept, :), record%health, status, message)
+                            record%series(1:kept, :), record%profile(1:record%profile_rows, :), &
+                            record%health, status, message)
     end subroutine checkpoint
 
     subroutine store_row()
@@ -249,7 +277,46 @@ contains
                             record%series(rows, 2), record%series(rows, 3), &
                             record%series(rows, 4))
       end associate
+      call oil_profile(thickness)
+      record%series(rows, 5) = slick_extent(thickness, 0.0_dp, case%output%profile_bin, &
+                                            case%output%extent_threshold, &
+                                            case%scene%spread_centre)
     end subroutine store_row
+
+    !> The oil's thickness profile over the tank, in bins of profile_bin from x = 0.
+    subroutine oil_profile(thickness)
+      real(dp), allocatable, intent(inout) :: thickness(:)
+      if (.not. allocated(thickness)) &
+        allocate (thickness(max(1, ceiling(case%scene%tank_length / case%output%profile_bin))))
+      associate (p => state%particles)
+        call thickness_profile(p%pos(p%first(1):p%last(1), 1), &
+                               p%mass(p%first(1):p%last(1)) / p%density(p%first(1):p%last(1)), &
+                               0.0_dp, case%output%profile_bin, thickness)
+      end associate
+    end subroutine oil_profile
+
+    !> Rows (time, bin centre, thickness) of the present profile, from its first to its
+    !> last bin holding oil.
+    subroutine store_profile()
+      real(dp), allocatable :: grown(:, :)
+      integer :: first, last, k, more
+      call oil_profile(thickness)
+      first = findloc(thickness > 0.0_dp, .true., dim=1)
+      last = findloc(thickness > 0.0_dp, .true., dim=1, back=.true.)
+      if (first == 0) return
+      more = last - first + 1
+      if (record%profile_rows + more > size(record%profile, 1)) then
+        allocate (grown(2 * size(record%profile, 1) + more, size(profile_names)))
+        grown(1:record%profile_rows, :) = record%profile(1:record%profile_rows, :)
+        call move_alloc(grown, record%profile)
+      end if
+      do k = first, last
+        record%profile_rows = record%profile_rows + 1
+        record%profile(record%profile_rows, :) = [state%step * state%time_step, &
+                                                  (k - 0.5_dp) * case%output%profile_bin, &
+                                                  thickness(k)]
+      end do
+    end subroutine store_profile
 
     subroutine snapshot()
       character(len=32) :: name
@@ -330,7 +397,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(30)
+    type(summary_entry) :: entries(32)
     integer :: last, threads
     last = size(record%series, 1)
     threads = 1
@@ -356,7 +423,7 @@ contains
     entries(18) = real_entry('wall_time_s', record%wall_time)
     entries(19) = real_entry('loop_time_s', record%loop_time)
     entries(20) = real_entry('particle_steps_per_second', &
-      real(record%oil_particles, dp) * (record%steps - record%resumed_from_step) &
+      real(record%moving_particles, dp) * (record%steps - record%resumed_from_step) &
       / max(record%loop_time, 1.0e-9_dp))
     entries(21) = integer_entry('threads', threads)
     entries(22) = integer_entry('neighbour_builds', record%neighbour_builds)
@@ -368,6 +435,8 @@ contains
     entries(28) = real_entry('max_mean_neighbours', record%health%max_mean_neighbours)
     entries(29) = integer_entry('resumed_from_step', record%resumed_from_step)
     entries(30) = text_entry('precision', precision_name)
+    entries(31) = integer_entry('moving_particles', record%moving_particles)
+    entries(32) = real_entry('extent_m', record%series(last, 5))
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

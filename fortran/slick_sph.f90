@@ -47,7 +47,7 @@ program slick_sph
   write (output_unit, '(a,f10.3,a)') '  wall time          ', record%wall_time, ' s'
   write (output_unit, '(a,f10.3,a)') '  time loop          ', record%loop_time, ' s'
   write (output_unit, '(a,es10.3)') '  particle-steps/s   ', &
-    record%oil_particles * real(record%steps - record%resumed_from_step, dp) &
+    record%moving_particles * real(record%steps - record%resumed_from_step, dp) &
     / max(record%loop_time, 1.0e-9_dp)
   write (output_unit, '(a)') '  results in         '//trim(record%directory)
   if (len_trim(record%warning) > 0) write (output_unit, '(a)') '  warning            '// &

@@ -24,9 +24,11 @@ class Result:
     """A finished run.
 
     Arrays are in SI units: ``time`` in s; ``diameter``, ``left_front``, ``right_front``
-    in m (one entry per stored step); ``particles`` maps each of PARTICLE_FIELDS to the
+    and ``extent`` in m (one entry per stored step); ``particles`` maps each of PARTICLE_FIELDS to the
     final state of every particle (m, m/s, kg/m3, Pa, m, kg per metre of section), the
-    first ``oil_particles`` of them moving and the rest fixed still water.
+    in the order of the scene as built: the oil first (``oil_particles`` of them), then
+    the water (still or moving) and the tank's wall particles; ``particles["phase"]``
+    tells which (1 the oil).
     """
 
     name: str
@@ -35,6 +37,7 @@ class Result:
     diameter: np.ndarray
     left_front: np.ndarray
     right_front: np.ndarray
+    extent: np.ndarray  #: m, the slick's extent from its thickness profile, per stored step
     particles: dict[str, np.ndarray]
     oil_particles: int
     steps: int
@@ -49,15 +52,29 @@ class Result:
         return float(self.diameter[-1])
 
     @property
+    def extent_final(self) -> float:
+        """The slick's extent at the final time, in m: the width over which the oil's
+        thickness exceeds ``&output extent_threshold``, measured like the diameter."""
+        return float(self.extent[-1])
+
+    def profile(self) -> dict[str, np.ndarray]:
+        """The oil's thickness profiles of profile.csv: arrays ``time`` (s), ``x`` (m, the
+        bins' centres) and ``thickness`` (m), one row per bin and profile."""
+        _, rows = _read_columns(self.directory / "profile.csv")
+        return {"time": rows[:, 0], "x": rows[:, 1], "thickness": rows[:, 2]}
+
+    @property
     def warning(self) -> str:
         """The solver's warning (a time step above the stability limit), or ''."""
         return str(self.summary.get("warning", ""))
 
     @property
     def particle_steps_per_second(self) -> float:
-        """Moving particles times steps over the time loop's wall time (1/s)."""
+        """Moving particles (oil, and water when it moves) times steps over the time
+        loop's wall time (1/s)."""
         loop = float(self.summary.get("loop_time_s", self.wall_time))
-        return self.oil_particles * self.steps / max(loop, 1e-12)
+        moving = int(self.summary.get("moving_particles", self.oil_particles))
+        return moving * self.steps / max(loop, 1e-12)
 
     def fay_diameter(self, time: np.ndarray | None = None) -> np.ndarray:
         """Fay's gravity-inertial diameter at `time` (default: the run's times), in m,
@@ -111,6 +128,7 @@ def load_result(directory: str | os.PathLike[str]) -> Result:
         diameter=series[:, 1],
         left_front=series[:, 2],
         right_front=series[:, 3],
+        extent=series[:, 4],
         particles={name: state[:, k] for k, name in enumerate(PARTICLE_FIELDS)},
         oil_particles=int(summary["oil_particles"]),
         steps=int(summary["steps"]),

@@ -6,6 +6,8 @@
 #
 # The virtual environment lives outside the source tree (meson refuses numpy headers
 # that sit inside it): $PYSLICK_VENV, by default ~/.venvs/pyslick.
+# PYSLICK_PRECISION=single or mixed builds that precision (meson option precision;
+# default double).
 # PYSLICK_NATIVE=1 compiles for this machine's processor (meson option native; about
 # 5 % faster here, docs/performance.md); the default build runs on any x86-64.
 set -euo pipefail
@@ -36,7 +38,8 @@ python -m pip install -q --disable-pip-version-check -r requirements-dev.txt
 echo "setup: building slick_sph and the pyslick extension into ./build"
 native=false
 [ "${PYSLICK_NATIVE:-0}" = "1" ] && native=true
+precision=${PYSLICK_PRECISION:-double}
 python -m pip install -q --disable-pip-version-check --no-build-isolation \
-  -Cbuild-dir=build -Csetup-args=-Dnative=$native -e .
+  -Cbuild-dir=build -Csetup-args=-Dnative=$native -Csetup-args=-Dprecision=$precision -e .
 test -x build/slick_sph
 echo "setup: done (activate with: source $venv/bin/activate)"

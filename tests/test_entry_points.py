@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pyslick
-from conftest import run_executable
+from conftest import run_executable, write_case
 
 
 def test_executable_and_python_agree(executable, small_case, tmp_path, monkeypatch):
@@ -36,17 +36,31 @@ def test_run_directory_contents(executable, small_case, tmp_path):
     assert completed.returncode == 0, completed.stderr
     directory = tmp_path / "runs" / "small"
     names = sorted(p.name for p in directory.iterdir())
-    assert names == ["case.nml", "particles.csv", "series.csv", "summary.json"]
+    assert names == ["case.nml", "particles.csv", "profile.csv", "series.csv", "summary.json"]
     summary = json.loads((directory / "summary.json").read_text())
     assert summary["status"] == "completed"
     assert summary["oil_particles"] == 100 and summary["steps"] == 200
     assert summary["end_time_s"] == pytest.approx(0.1, rel=1e-12)
     series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1)
-    assert series.shape == (201, 4)
+    assert series.shape == (201, 5)
     np.testing.assert_allclose(np.diff(series[:, 0]), 5e-4, rtol=1e-9)
     assert summary["diameter_m"] == series[-1, 1]
     # D is twice the larger distance of the fronts from the centre (x = 10 m).
     assert np.allclose(series[:, 1], 2 * np.maximum(10 - series[:, 2], series[:, 3] - 10))
+    # The thickness profile of the final state, from particles.csv: the oil areas m/rho
+    # summed in bins of 2 dx from x = 0, over the bin's width; and the extent from it.
+    particles = np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)
+    profile = np.loadtxt(directory / "profile.csv", delimiter=",", skiprows=1)
+    assert np.all(profile[:, 0] == series[-1, 0])
+    width = 0.2
+    bins = np.minimum((particles[:, 0] // width).astype(int), 99)
+    thickness = np.bincount(bins, weights=particles[:, 7] / particles[:, 4], minlength=100) / width
+    nonzero = np.flatnonzero(thickness)
+    np.testing.assert_allclose(profile[:, 2], thickness[nonzero[0]:nonzero[-1] + 1], rtol=1e-12)
+    np.testing.assert_allclose(profile[:, 1], (np.arange(nonzero[0], nonzero[-1] + 1) + 0.5) * width)
+    over = np.flatnonzero(thickness > 0.01)          # the threshold: column_height / 100
+    assert series[-1, 4] == pytest.approx(2 * max(10 - over[0] * width, (over[-1] + 1) * width - 10),
+                                          rel=1e-12)
     # The effective case reads back as the same case.
     check = subprocess.run([str(executable), str(directory / "case.nml")], cwd=tmp_path / "runs",
                            capture_output=True, text=True)
@@ -63,6 +77,21 @@ def test_python_overrides_get_their_own_directory(small_case, tmp_path, monkeypa
     assert low.directory.name == "small-cr0.5" and high.directory.name == "small-cr0.9"
     assert low.summary["restitution"] == 0.5 and high.summary["restitution"] == 0.9
     assert low.diameter_final != high.diameter_final
+
+
+def test_thickness_profile_of_the_column_at_rest(executable, small_case, tmp_path):
+    # At t = 0 the 10 x 10 column of dx = 0.1 is 1 m thick over bins of 0.2 m; its edge
+    # bins hold one column of particles (x = 9.55 and 10.45), so half of that; the area
+    # under the profile is the column's, 1 m2 per m.
+    short = write_case(tmp_path, small_case.read_text().replace("end_time = 0.1",
+                                                               "end_time = 5.0e-4"), "short.nml")
+    assert run_executable(executable, short, tmp_path).returncode == 0
+    profile = np.loadtxt(tmp_path / "runs" / "short" / "profile.csv", delimiter=",", skiprows=1)
+    series = np.loadtxt(tmp_path / "runs" / "short" / "series.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(profile[:, 1], [9.5, 9.7, 9.9, 10.1, 10.3, 10.5], rtol=1e-12)
+    np.testing.assert_allclose(profile[:, 2], [0.5, 1, 1, 1, 1, 0.5], rtol=2e-3)
+    assert np.sum(profile[:, 2]) * 0.2 == pytest.approx(1.0, rel=2e-3)
+    assert series[0, 4] == pytest.approx(1.2, rel=1e-12)     # from 9.4 to 10.6 m
 
 
 def test_progress_and_summary_printed(executable, small_case, tmp_path):
