@@ -103,5 +103,6 @@ py.install_sources(
   'pyslick/oils.py',
   'pyslick/result.py',
   'pyslick/runner.py',
+  'pyslick/validation.py',
   'pyslick/plot.py',
   subdir: 'pyslick')

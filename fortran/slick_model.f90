@@ -1,7 +1,7 @@
 !> The constants of the SPH discretisation a run uses, resolved from the case once before
 !> the time loop; the materials are in the phase table (slick_phases).
 module slick_model
-  use slick_kinds, only: dp, wp
+  use slick_kinds, only: dp, wp, dims
   implicit none
   private
   public :: sph_model
@@ -17,6 +17,8 @@ module slick_model
     logical :: cspm_gradient = .true.         !< divide the pressure term by the moments
     logical :: laminar_viscosity = .true.     !< the viscous term of Eq. 2
     logical :: variable_smoothing = .true.    !< Eq. 5
+    !> Unit normal of the symmetry plane, into the fluid (a scene run by halves).
+    real(wp) :: symmetry_normal(dims) = 0.0_wp
   end type sph_model
 
 end module slick_model

@@ -2,12 +2,14 @@
 !> (rest density, Tait equation of state, viscosity), whether it moves, and how it
 !> interacts with every other phase.
 !>
-!> Four interactions cover the scenes: two particles of one fluid (the paper's
+!> Five interactions cover the scenes: two particles of one fluid (the paper's
 !> equations), of two fluids (the multiphase forms, which do not mix the densities of
-!> the phases), and a moving particle with a fixed one, of two kinds: a boundary (the
-!> fixed particle takes the moving one's pressure: the paper's still water) and a wall
-!> (it takes the moving one's pressure plus the hydrostatic difference between them, so
-!> that a fluid at rest stays at rest against it: the tank of moving water). Each has its own pair list and its own pair loop
+!> the phases), and a moving particle with a fixed one, of three kinds: a boundary (the
+!> fixed particle takes the moving one's pressure: the paper's still water), a wall (it
+!> takes the moving one's pressure plus the hydrostatic difference between them, so that
+!> a fluid at rest stays at rest against it: the tank of moving water), and a symmetry
+!> plane (a wall that also takes the moving particle's velocity mirrored: the half of a
+!> symmetric scene). Each has its own pair list and its own pair loop
 !> (slick_pair_loops), chosen from this table before the time loop. A new phase is a new
 !> row; a new kind of interaction is a new constant, a pair loop and a line in
 !> interaction_of.
@@ -17,7 +19,8 @@ module slick_phases
   private
   public :: phase_table, max_phases, add_phase, interaction_of
   public :: interaction_none, interaction_same_fluid, interaction_other_fluid
-  public :: interaction_boundary, interaction_wall, interaction_count, interaction_names
+  public :: interaction_boundary, interaction_wall, interaction_symmetry, interaction_count
+  public :: interaction_names
   public :: partner_receives
 
   integer, parameter :: max_phases = 4
@@ -26,12 +29,13 @@ module slick_phases
   integer, parameter :: interaction_other_fluid = 2
   integer, parameter :: interaction_boundary = 3
   integer, parameter :: interaction_wall = 4
-  integer, parameter :: interaction_count = 4
+  integer, parameter :: interaction_symmetry = 5
+  integer, parameter :: interaction_count = 5
   character(len=*), parameter :: interaction_names(interaction_count) = &
-    [character(len=11) :: 'same fluid', 'other fluid', 'boundary', 'wall']
+    [character(len=11) :: 'same fluid', 'other fluid', 'boundary', 'wall', 'symmetry']
   !> Whether the second particle of a pair receives its share (a fixed one does not).
   logical, parameter :: partner_receives(interaction_count) = [.true., .true., .false., &
-                                                               .false.]
+                                                               .false., .false.]
 
   type :: phase_table
     integer :: count = 0
@@ -41,7 +45,7 @@ module slick_phases
     real(dp) :: eos_b(max_phases) = 0.0_dp          !< Pa
     real(dp) :: eos_gamma(max_phases) = 7.0_dp
     real(dp) :: viscosity(max_phases) = 0.0_dp      !< Pa s, dynamic
-    !> How a fixed phase acts on moving ones: interaction_boundary or interaction_wall.
+    !> How a fixed phase acts on moving ones: interaction_boundary, _wall or _symmetry.
     integer :: fixed_as(max_phases) = interaction_boundary
     !> interaction(p, q): how a particle of phase p is acted on by one of phase q.
     integer :: interaction(max_phases, max_phases) = interaction_none

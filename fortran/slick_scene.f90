@@ -5,7 +5,7 @@ module slick_scene
   use slick_kinds, only: dp, hp, wp, dims
   use slick_case, only: case_config, effective_gravity, draft_of, water_level
   use slick_model, only: sph_model
-  use slick_phases, only: phase_table, add_phase, interaction_wall
+  use slick_phases, only: phase_table, add_phase, interaction_wall, interaction_symmetry
   use slick_particles, only: particle_set, allocate_particles
   use slick_boundary, only: plane_set, make_planes
   use slick_equations, only: tait_density, tait_sound_speed, tait_pressure
@@ -31,6 +31,8 @@ contains
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))
     model%variable_smoothing = case%sph%variable_smoothing
+    ! The symmetry plane x = column_centre, the fluid on its +x side.
+    if (case%scene%symmetry) model%symmetry_normal(1) = 1.0_wp
   end function build_model
 
   !> The oil; with still water a fixed phase after it; with moving water a second fluid
@@ -51,6 +53,9 @@ contains
                        f%water_viscosity)
         call add_phase(phases, 'wall', .false., f%water_density, p%eos_b, p%eos_gamma, &
                        f%water_viscosity, fixed_as=interaction_wall)
+        if (case%scene%symmetry) call add_phase(phases, 'symmetry', .false., f%water_density, &
+                                                p%eos_b, p%eos_gamma, f%water_viscosity, &
+                                                fixed_as=interaction_symmetry)
       end select
     end associate
   end function build_phases
@@ -109,15 +114,17 @@ contains
   !> Particles sit at the centres of square cells of side dx, so the column's faces lie
   !> half a spacing beyond the outermost centres and the lowest row rests on its base at
   !> the particle radius. Each particle's mass is its density times dx**2. Moving water
-  !> fills the tank from the bottom to the water level, except where the oil is.
+  !> fills the tank from the bottom to the water level, except where the oil is; wall
+  !> particles line the bottom and the side walls; with `symmetry` only the half
+  !> x > column_centre is built, against a symmetry plane at column_centre.
   subroutine build_particles(case, phases, particles)
     type(case_config), intent(in) :: case
     type(phase_table), intent(in) :: phases
     type(particle_set), intent(out) :: particles
-    integer :: oil_columns, oil_rows, water_columns, water_rows, i, j, k, oil, water, wall
-    integer :: layers, wall_rows
-    real(dp) :: dx, left, right, base, top, level, x, y, g, pressure
-    logical :: hydrostatic
+    integer :: oil_columns, oil_rows, water_columns, water_rows, i, j, k, pass, layers
+    integer :: wall_rows, counts(phases%count)
+    real(dp) :: dx, left, right, base, top, level, low, g
+    logical :: hydrostatic, halved
 
     call lattice_counts(case, oil_columns, oil_rows, water_columns, water_rows)
     dx = case%scene%particle_spacing
@@ -128,75 +135,24 @@ contains
     level = dx * water_rows
     g = effective_gravity(case)
     hydrostatic = case%sph%initial_pressure == 'hydrostatic'
-    oil = oil_columns * oil_rows
-    water = 0
-    do j = 1, water_rows
-      do i = 1, water_columns
-        if (is_water(i, j)) water = water + 1
-      end do
-    end do
+    halved = case%scene%symmetry
+    ! The tank's (or the half tank's) left edge. The half column is laid from the plane:
+    ! nint(column_width / (2 dx)) columns, so an odd number of columns in the whole
+    ! column rounds its half up (docs/model.md).
+    low = 0.0_dp
+    if (halved) then
+      low = case%scene%column_centre
+      left = low
+      right = low + nint(0.5_dp * case%scene%column_width / dx) * dx
+    end if
     layers = wall_layers(case)
     wall_rows = nint(case%scene%tank_height / dx)
-    wall = layers * (water_columns + 2 * layers) + 2 * layers * wall_rows
-    select case (phases%count)
-    case (1)
-      call allocate_particles(particles, [oil], 1)
-    case (2)
-      call allocate_particles(particles, [oil, water], 1)
-    case default
-      call allocate_particles(particles, [oil, water, wall], 2)
-    end select
 
-    k = 0
-    do j = 1, oil_rows
-      do i = 1, oil_columns
-        k = k + 1
-        particles%pos(k, :) = real([left + (i - 0.5_dp) * dx, base + (j - 0.5_dp) * dx], hp)
-        ! Start from the column's own weight, so the first steps do not spend
-        ! themselves compressing the fluid from rest density.
-        pressure = 0.0_dp
-        if (hydrostatic) pressure = phases%rest_density(1) * g * (top - (base + (j - 0.5_dp) * dx))
-        particles%density(k) = real(density_at(1, pressure), wp)
-      end do
-    end do
-    do j = 1, water_rows
-      do i = 1, water_columns
-        if (.not. is_water(i, j)) cycle
-        k = k + 1
-        x = (i - 0.5_dp) * dx
-        if (case%scene%water == 'static') then
-          ! Still water sits below the plane and keeps its rest density.
-          y = case%scene%plane_level - (j - 0.5_dp) * dx
-          particles%pos(k, :) = real([x, y], hp)
-          particles%density(k) = real(phases%rest_density(2), wp)
-          cycle
-        end if
-        y = (j - 0.5_dp) * dx
-        particles%pos(k, :) = real([x, y], hp)
-        pressure = 0.0_dp
-        if (hydrostatic) then
-          if (x > left .and. x < right) then
-            pressure = phases%rest_density(1) * g * (top - base) &
-                       + phases%rest_density(2) * g * (base - y)
-          else
-            pressure = phases%rest_density(2) * g * (level - y)
-          end if
-        end if
-        particles%density(k) = real(density_at(2, pressure), wp)
-      end do
-    end do
-    ! The walls: `layers` rows under the bottom (past the corners) and columns beside the
-    ! side walls up to the tank's top, on the water's lattice, at the water's rest density.
-    do j = 1, layers
-      do i = 1 - layers, water_columns + layers
-        call wall_particle((i - 0.5_dp) * dx, -(j - 0.5_dp) * dx)
-      end do
-    end do
-    do j = 1, wall_rows
-      do i = 1, layers
-        call wall_particle(-(i - 0.5_dp) * dx, (j - 0.5_dp) * dx)
-        call wall_particle(water_columns * dx + (i - 0.5_dp) * dx, (j - 0.5_dp) * dx)
-      end do
+    ! The same layout twice: to count each phase's particles, then to place them.
+    do pass = 1, 2
+      counts = 0
+      call lay_out()
+      if (pass == 1) call allocate_particles(particles, counts, count(phases%moves(1:phases%count)))
     end do
     particles%smoothing_length = real(case%sph%smoothing_ratio * dx, wp)
     particles%mass = particles%density * real(dx**dims, wp)
@@ -219,31 +175,81 @@ contains
 
   contains
 
-    subroutine wall_particle(x, y)
-      real(dp), intent(in) :: x, y
-      k = k + 1
-      particles%pos(k, :) = real([x, y], hp)
-      particles%density(k) = real(phases%rest_density(3), wp)
-    end subroutine wall_particle
-
-    !> Whether water lattice site (i, j) holds a particle: all of them under the plane;
-    !> in moving water, those outside the oil.
-    pure logical function is_water(i, j)
-      integer, intent(in) :: i, j
-      real(dp) :: xs, ys
-      is_water = .true.
+    subroutine lay_out()
+      real(dp) :: x, y
+      ! The oil, starting from the column's own weight, so the first steps do not spend
+      ! themselves compressing the fluid from rest density.
+      do j = 1, oil_rows
+        do i = 1, nint((right - left) / dx)
+          x = left + (i - 0.5_dp) * dx
+          y = base + (j - 0.5_dp) * dx
+          call put(1, x, y, merge(phases%rest_density(1) * g * (top - y), 0.0_dp, hydrostatic))
+        end do
+      end do
+      if (case%scene%water == 'static') then
+        ! Still water sits below the plane and keeps its rest density.
+        do j = 1, water_rows
+          do i = 1, water_columns
+            call put(2, (i - 0.5_dp) * dx, case%scene%plane_level - (j - 0.5_dp) * dx, -1.0_dp)
+          end do
+        end do
+      end if
       if (case%scene%water /= 'moving') return
-      xs = (i - 0.5_dp) * dx
-      ys = (j - 0.5_dp) * dx
-      is_water = .not. (xs > left .and. xs < right .and. ys > base)
-    end function is_water
+      do j = 1, water_rows
+        do i = 1, nint((case%scene%tank_length - low) / dx)
+          x = low + (i - 0.5_dp) * dx
+          y = (j - 0.5_dp) * dx
+          if (x > left .and. x < right .and. y > base) cycle
+          if (.not. hydrostatic) then
+            call put(2, x, y, 0.0_dp)
+          else if (x > left .and. x < right) then
+            ! Under the column the water carries the oil's weight.
+            call put(2, x, y, phases%rest_density(1) * g * (top - base) &
+                              + phases%rest_density(2) * g * (base - y))
+          else
+            call put(2, x, y, phases%rest_density(2) * g * (level - y))
+          end if
+        end do
+      end do
+      ! The walls: `layers` rows under the bottom (past the corners) and columns beside
+      ! the side walls up to the tank's top, on the water's lattice, at the water's rest
+      ! density. With a symmetry plane its particles take the left wall's place.
+      do j = 1, layers
+        do i = merge(1, 1 - layers, halved), nint((case%scene%tank_length - low) / dx) + layers
+          call put(3, low + (i - 0.5_dp) * dx, -(j - 0.5_dp) * dx, -1.0_dp)
+        end do
+      end do
+      do j = 1, wall_rows
+        do i = 1, layers
+          if (.not. halved) call put(3, -(i - 0.5_dp) * dx, (j - 0.5_dp) * dx, -1.0_dp)
+          call put(3, case%scene%tank_length + (i - 0.5_dp) * dx, (j - 0.5_dp) * dx, -1.0_dp)
+        end do
+      end do
+      if (.not. halved) return
+      do j = 1 - layers, wall_rows
+        do i = 1, layers
+          call put(4, low - (i - 0.5_dp) * dx, (j - 0.5_dp) * dx, -1.0_dp)
+        end do
+      end do
+    end subroutine lay_out
 
-    pure real(dp) function density_at(p, pressure)
+    !> A particle of phase p at (x, y), of the density of its phase's Tait equation at
+    !> `pressure` (or its rest density for pressure < 0, a fixed particle).
+    subroutine put(p, x, y, pressure)
       integer, intent(in) :: p
-      real(dp), intent(in) :: pressure
-      density_at = tait_density(phases%rest_density(p), phases%eos_b(p), phases%eos_gamma(p), &
-                                pressure)
-    end function density_at
+      real(dp), intent(in) :: x, y, pressure
+      integer :: at
+      counts(p) = counts(p) + 1
+      if (pass == 1) return
+      at = particles%first(p) + counts(p) - 1
+      particles%pos(at, :) = real([x, y], hp)
+      if (pressure < 0.0_dp) then
+        particles%density(at) = real(phases%rest_density(p), wp)
+      else
+        particles%density(at) = real(tait_density(phases%rest_density(p), phases%eos_b(p), &
+                                                  phases%eos_gamma(p), pressure), wp)
+      end if
+    end subroutine put
 
   end subroutine build_particles
 

@@ -2,7 +2,7 @@
 !> lines, and the run directory with its outputs.
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
-  use slick_kinds, only: dp, hp, i8, message_length, path_length, precision_name
+  use slick_kinds, only: dp, hp, i8, dims, message_length, path_length, precision_name
   use slick_status, only: status_ok, status_output_failed, status_interrupted
   use slick_namelist, only: read_text_file
   use slick_checkpoint, only: write_checkpoint, read_checkpoint, case_fingerprint, &
@@ -19,6 +19,7 @@ module slick_simulation
                           summary_entry, partial_suffix
   use slick_files, only: make_directories, replace_file, remove_file
   use slick_kernels, only: kernel_support_factor
+  use slick_boundary, only: distance_to_plane
   use slick_health, only: health_limits, health_record, check_health
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
@@ -47,6 +48,8 @@ module slick_simulation
     integer :: resumed_from_step = 0         !< the checkpoint's step, 0 for a fresh run
     integer :: interrupted_by = 0            !< the signal that stopped the run, or 0
     character(len=message_length) :: warning = ''
+    !> When the oil first came within a kernel support of a side wall, s (-1: never).
+    real(dp) :: wall_reached = -1.0_dp
     character(len=path_length) :: directory = ''
   end type run_record
 
@@ -83,6 +86,7 @@ contains
     type(health_limits) :: limits
     character(len=:), allocatable :: case_text, fingerprint
     real(dp), allocatable :: thickness(:)
+    logical, allocatable :: touching(:)
     integer :: total_steps, rows, next_progress, k
     integer(i8) :: clock_start, clock_now, clock_rate, loop_start
     logical :: ok, echo
@@ -281,7 +285,41 @@ contains
       record%series(rows, 5) = slick_extent(thickness, 0.0_dp, case%output%profile_bin, &
                                             case%output%extent_threshold, &
                                             case%scene%spread_centre)
+      call watch_walls()
     end subroutine store_row
+
+    !> Note the first time the oil comes within a kernel support of a side wall (a plane
+    !> whose normal is more horizontal than vertical) it did not touch at the start: from
+    !> then on the slick feels the tank, and Fay's laws no longer apply.
+    subroutine watch_walls()
+      integer :: plane, a
+      real(dp) :: nearest, reach
+      logical :: near
+      if (record%wall_reached >= 0.0_dp) return
+      if (.not. allocated(touching)) allocate (touching(state%planes%count))
+      reach = kernel_support_factor * case%sph%smoothing_ratio * case%scene%particle_spacing
+      associate (p => state%particles, planes => state%planes)
+        do plane = 1, planes%count
+          if (abs(planes%normal(1, plane)) <= abs(planes%normal(dims, plane))) cycle
+          nearest = huge(1.0_dp)
+          do a = p%first(1), p%last(1)
+            nearest = min(nearest, distance_to_plane(planes%point(:, plane), &
+                                                     planes%normal(:, plane), p%pos, a))
+          end do
+          near = nearest < reach
+          if (rows == 1) then
+            touching(plane) = near
+          else if (near .and. .not. touching(plane)) then
+            record%wall_reached = record%series(rows, 1)
+            write (record%warning, '(a,es10.3,a,f0.3,a)') 'the oil reached the side wall at x = ', &
+              planes%point(1, plane), ' m at t = ', record%wall_reached, &
+              ' s: from then on the slick feels the tank (lengthen tank_length)'
+            if (echo) write (output_unit, '(a)') 'warning: '//trim(record%warning)
+            return
+          end if
+        end do
+      end associate
+    end subroutine watch_walls
 
     !> The oil's thickness profile over the tank, in bins of profile_bin from x = 0.
     subroutine oil_profile(thickness)
@@ -397,7 +435,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(32)
+    type(summary_entry) :: entries(33)
     integer :: last, threads
     last = size(record%series, 1)
     threads = 1
@@ -437,6 +475,7 @@ contains
     entries(30) = text_entry('precision', precision_name)
     entries(31) = integer_entry('moving_particles', record%moving_particles)
     entries(32) = real_entry('extent_m', record%series(last, 5))
+    entries(33) = real_entry('wall_reached_s', record%wall_reached)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

@@ -43,6 +43,18 @@ BAD_CASES = [
      ["&scene", "particle_spacing", "at most 5e7"]),
     ("zero_normal", "&boundary plane_count = 1, plane_normal_x(1) = 0.0 /", 5,
      ["&boundary", "plane_normal_x(1)"]),
+    ("water_under_the_draft", "&scene water = 'moving', water_depth = 0.8 /", 5,
+     ["&scene", "water_depth", "draft", "bottom", "0.87"]),
+    ("column_wider_than_tank", "&scene column_width = 25.0 /", 5,
+     ["&scene", "column_width", "tank_length"]),
+    ("water_above_the_tank", "&scene water = 'moving', water_depth = 3.0, tank_height = 2.5 /",
+     5, ["&scene", "water_depth", "tank_height"]),
+    ("oil_above_the_tank", "&scene water = 'moving', water_depth = 3.0, tank_height = 3.1 /",
+     5, ["&scene", "tank_height", "top of the oil"]),
+    ("symmetry_on_the_plane", "&scene symmetry = .true. /", 5,
+     ["&scene", "symmetry", "water = 'moving'"]),
+    ("reduced_gravity_on_water", "&scene water = 'moving' /\n&fluid gravity_model = 'reduced' /",
+     5, ["&fluid", "gravity_model", "buoyancy"]),
 ]
 
 

@@ -58,7 +58,7 @@ def test_run_directory_contents(executable, small_case, tmp_path):
     nonzero = np.flatnonzero(thickness)
     np.testing.assert_allclose(profile[:, 2], thickness[nonzero[0]:nonzero[-1] + 1], rtol=1e-12)
     np.testing.assert_allclose(profile[:, 1], (np.arange(nonzero[0], nonzero[-1] + 1) + 0.5) * width)
-    over = np.flatnonzero(thickness > 0.01)          # the threshold: column_height / 100
+    over = np.flatnonzero(thickness > 0.02)          # the threshold: column_height / 50
     assert series[-1, 4] == pytest.approx(2 * max(10 - over[0] * width, (over[-1] + 1) * width - 10),
                                           rel=1e-12)
     # The effective case reads back as the same case.
@@ -215,3 +215,22 @@ def test_python_threads_run_while_the_solver_does(small_case, tmp_path, monkeypa
     assert elapsed > 0.2, "the run was too short to tell"
     # With the GIL held by the solver the loop would stand still until the run ended.
     assert ticks > 0.3 * elapsed / 0.001
+
+
+def test_a_front_reaching_a_side_wall_is_reported(executable, tmp_path):
+    # A 1 m column in a 3 m tank: the fronts reach the side walls within 0.4 s.
+    case = write_case(tmp_path, "&scene tank_length = 3.0, column_centre = 1.5, "
+                      "particle_spacing = 0.1 /\n&time time_step = 5e-4, end_time = 0.6 /\n"
+                      "&output progress = .true. /\n", "narrow.nml")
+    completed = run_executable(executable, case, tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    summary = json.loads((tmp_path / "runs" / "narrow" / "summary.json").read_text())
+    assert 0.1 < summary["wall_reached_s"] < 0.6
+    assert "reached the side wall" in summary["warning"] and "tank_length" in summary["warning"]
+    assert "warning: the oil reached the side wall" in completed.stdout
+    # In the paper's tank it does not happen by t_f.
+    wide = write_case(tmp_path, "&scene particle_spacing = 0.1 /\n"
+                      "&time time_step = 5e-4 /\n&output progress = .false. /\n", "wide.nml")
+    assert run_executable(executable, wide, tmp_path).returncode == 0
+    assert json.loads((tmp_path / "runs" / "wide" / "summary.json").read_text())[
+        "wall_reached_s"] == -1.0
