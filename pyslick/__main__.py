@@ -105,17 +105,34 @@ def command_sweep(args: argparse.Namespace) -> int:
 
 
 def command_paper(args: argparse.Namespace) -> int:
-    """Both gravity models over the paper's CR values: every table and figure."""
-    from .sweep import sweep
+    """Both gravity models of the rigid plane over the paper's CR values, and the floating
+    slick: every table and figure."""
+    from .sweep import floating_run, sweep, write_model_comparison
 
+    outcomes = {}
     for gravity in ("full", "reduced"):
         outcome = sweep(args.case, _restitutions(None), output_root=args.output_root,
                         name=f"paper-{gravity}-gravity", workers=args.workers,
                         scheduler=args.scheduler, progress=not args.quiet,
                         gravity_model=gravity)
+        outcomes[gravity] = outcome
         print((outcome.directory / "table2.md").read_text())
         print((outcome.directory / "table3.md").read_text())
         print("pyslick: wrote " + ", ".join(str(path) for path in outcome.files) + "\n")
+    floating = floating_run(args.output_root)
+    files = write_model_comparison(outcomes["full"], outcomes["reduced"], floating,
+                                   Path(args.output_root) / "paper-models")
+    print(files[1].read_text())
+    print("pyslick: wrote " + ", ".join(str(path) for path in files))
+    return 0
+
+
+def command_validate(args: argparse.Namespace) -> int:
+    """The floating slick's studies and docs/validation.md."""
+    from .validation import validate
+
+    path = validate(Path(args.output_root), workers=args.workers)
+    print(f"pyslick: wrote {path}")
     return 0
 
 
@@ -196,8 +213,9 @@ def parser() -> argparse.ArgumentParser:
     parallel(sweep)
     sweep.set_defaults(handler=command_sweep)
 
-    paper = commands.add_parser("paper", help="the paper's results: the CR sweep under "
-                                "full and reduced gravity, every table and figure")
+    paper = commands.add_parser("paper", help="the paper's results: the CR sweep on the "
+                                "rigid plane under full and reduced gravity, the floating "
+                                "slick beside them, every table and figure")
     paper.add_argument("case", nargs="?", default="cases/cr092.nml")
     parallel(paper)
     paper.set_defaults(handler=command_paper)
@@ -221,6 +239,15 @@ def parser() -> argparse.ArgumentParser:
                          help="N/m, default 0.02 (an assumed order of magnitude)")
     handoff.add_argument("-o", "--output", help="figure (default RUN/handoff.png)")
     handoff.set_defaults(handler=command_handoff)
+
+    validate = commands.add_parser("validate", help="the floating slick against Fay's laws, "
+                                   "convergence and conservation: runs its studies "
+                                   "(hours; finished runs are reused) and writes "
+                                   "docs/validation.md")
+    validate.add_argument("--output-root", default="runs", help="default: runs")
+    validate.add_argument("--workers", type=int, default=2,
+                          help="runs at once, one thread each (default 2)")
+    validate.set_defaults(handler=command_validate)
 
     oils = commands.add_parser("oils", help="list the oil presets (&fluid oil = 'NAME')")
     oils.set_defaults(handler=command_oils)

@@ -44,3 +44,39 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         ax.figure.savefig(path, dpi=150)
     return ax
+
+
+def plot_models(results: dict[str, Result], path: str | os.PathLike[str]):
+    """D(t) of several models (label -> result) against Fay's planar and axisymmetric
+    gravity-inertial laws, with the floating slick's extent, saved to `path`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import fay
+
+    figure, ax = plt.subplots(figsize=(6.8, 4.4), constrained_layout=True)
+    for label, result in results.items():
+        line, = ax.plot(result.time, result.diameter, label=f"{label}: D")
+        if result.summary.get("water") == "moving":
+            ax.plot(result.time, result.extent, ls="--", color=line.get_color(),
+                    label=f"{label}: extent")
+    values = next(iter(results.values())).summary["case_values"]
+    t = np.linspace(0.0, max(r.time[-1] for r in results.values()), 200)
+    area = values["column_width"] * values["column_height"]
+    for axisymmetric, style, name in ((False, "k-.", "Fay planar (k1 = 1.5)"),
+                                      (True, "k:", "Fay axisymmetric (k1 = 1.14)")):
+        amount = fay.cylinder_volume(values["column_width"], values["column_height"]) \
+            if axisymmetric else area
+        ax.plot(t, fay.gravity_inertial_diameter(t, amount, values["oil_density"],
+                                                 values["water_density"], values["gravity"],
+                                                 axisymmetric=axisymmetric), style, label=name)
+    ax.set_xlabel("time $t$ (s)")
+    ax.set_ylabel("slick diameter $D$ (m)")
+    ax.set_title("Three models of the paper's spill against Fay's laws")
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.legend(fontsize=8)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=150)
+    plt.close(figure)

@@ -280,3 +280,73 @@ def write_outputs(outcome: SweepResult) -> list[Path]:
         plt.close(ax.figure)
         files.append(path)
     return files
+
+
+def floating_run(output_root: str | os.PathLike[str] = "runs", threads: int | None = None,
+                 case: str | os.PathLike[str] | None = None) -> Result:
+    """The floating slick (cases/floating.nml) to t_f of Eq. 10, in
+    ``<output_root>/paper-floating/``, reused when finished. CR acts only where a
+    particle meets a plane, the tank's walls and bottom, which wall particles keep the
+    fluid from and which the slick does not reach by t_f: one run serves every CR."""
+    from . import fay
+    from .runner import run
+
+    source = Path(case) if case else Path(__file__).resolve().parent.parent / "cases" / "floating.nml"
+    base = Case.load(source)
+    t_f = fay.phase_end_time(base.get("column_height", 1.0), base.get("oil_density", 850.0),
+                             base.get("water_density", 1000.0))
+    one = base.replace(run_name="floating", output_root=str(Path(output_root) / "paper-floating"),
+                       end_time=round(t_f, 4), progress=False)
+    directory = Path(output_root) / "paper-floating" / "floating"
+    if is_finished(one, directory):
+        return load_result(directory)
+    return run(one, quiet=True, threads=threads)
+
+
+def write_model_comparison(full: SweepResult, reduced: SweepResult, floating: Result,
+                           directory: Path) -> list[Path]:
+    """Table 2 of the three models (the rigid plane under full and reduced gravity, the
+    floating slick) against Fay's planar and axisymmetric laws and the paper, and Figure 6
+    of the three at CR = 0.92."""
+    from . import fay
+    from .plot import plot_models
+
+    directory.mkdir(parents=True, exist_ok=True)
+    values = floating.summary["case_values"]
+    t_f = floating.time[-1]
+    delta = fay.buoyancy_fraction(values["oil_density"], values["water_density"])
+    planar = 2 * float(fay.gravity_inertial_radius(t_f, values["column_width"] * values["column_height"],
+                                                   values["oil_density"], values["water_density"],
+                                                   values["gravity"], axisymmetric=False))
+    rows = []
+    for cr in sorted(full.results):
+        quoted = paper.TABLE2.get(round(cr, 4), (None, None, None))
+        rows.append({"CR": cr, "full_m": full.results[cr].diameter_final,
+                     "reduced_m": reduced.results[cr].diameter_final,
+                     "floating_m": floating.diameter_final,
+                     "floating_extent_m": floating.extent_final,
+                     "fay_planar_m": planar, "fay_axisymmetric_m": floating.fay_diameter_final,
+                     "paper_D_SPH_m": quoted[0], "paper_D_Fay_m": quoted[1]})
+    headers = {"CR": "CR", "full_m": "rigid plane, full g (m)",
+               "reduced_m": "rigid plane, reduced g (m)", "floating_m": "floating: D (m)",
+               "floating_extent_m": "floating: extent (m)", "fay_planar_m": "Fay planar (m)",
+               "fay_axisymmetric_m": "Fay axisymmetric (m)", "paper_D_SPH_m": "paper: D SPH (m)",
+               "paper_D_Fay_m": "paper: D Fay (m)"}
+    files = [_write_csv(directory / "table2.csv", rows)]
+    (directory / "table2.md").write_text(
+        f"Table 2 with the three models: D(t_f), t_f = {t_f:.4f} s (g' = {delta * values['gravity']:.4f} m/s2)\n\n"
+        + markdown_table(rows, headers)
+        + "\nThe rigid-plane models are the paper's method; the floating slick (the oil on "
+          "moving water, cases/floating.nml) is one run: CR acts only at the tank's walls "
+          "and bottom, which the slick does not reach by t_f. Fay planar is the law of a "
+          "2D section (k1 = 1.5, A = 1 m2 per m); Fay axisymmetric the paper's comparison "
+          "(k1 = 1.14, V = pi/4 m3). "
+          + paper.FAY_NOTE.format(fay=paper.project_fay_diameter()) + "\n")
+    files.append(directory / "table2.md")
+    for suffix in ("png", "pdf"):
+        path = directory / f"figure6.{suffix}"
+        plot_models({"rigid plane, full g": full.results[max(full.results)],
+                     "rigid plane, reduced g": reduced.results[max(reduced.results)],
+                     "floating": floating}, path)
+        files.append(path)
+    return files

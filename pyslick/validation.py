@@ -113,8 +113,370 @@ def run_studies(output_root: Path = ROOT / "runs", workers: int = 2) -> dict[str
     return {name: load_result(directory / name) for name in cases}
 
 
+# ---- Analysis: everything the document says, from the stored results. ----
+
+def planar_k1(froude: float) -> float:
+    """Fay's planar coefficient of the shallow-water similarity solution whose front moves
+    at u_N = Fr sqrt(g' h_N): l = k1 (g' A t^2)^(1/3), k1^3 = 27 Fr^2 / (24 - 4 Fr^2)."""
+    return (27 * froude**2 / (24 - 4 * froude**2)) ** (1 / 3)
+
+
+def similarity_shape(froude: float, xi: np.ndarray) -> np.ndarray:
+    """h / h_N of that solution at x / l = xi: 1 - Fr^2/4 + Fr^2/4 xi^2."""
+    return 1 - froude**2 / 4 + froude**2 / 4 * xi**2
+
+
+@dataclass
+class Spill:
+    """What a run's case says of its spill."""
+
+    t_f: float            #: s, Eq. 10
+    reduced: float        #: m/s2, g' = g (rho_w - rho_o) / rho_w
+    area: float           #: m2 per m, the whole slick's oil (both halves)
+    volume: float         #: m3, the cylinder whose section is the column
+    half: bool            #: run by halves
+
+
+def spill_of(result: Result) -> Spill:
+    values = result.summary["case_values"]
+    oil = result.particles["phase"] == 1
+    half = bool(values["symmetry"])
+    # The oil's area at rest density (masses are constant; the lattice may round the
+    # column's half up: this is the oil the run has).
+    area = float(np.sum(result.particles["mass"][oil]) / values["oil_density"]) * (2 if half else 1)
+    delta = fay.buoyancy_fraction(values["oil_density"], values["water_density"])
+    return Spill(t_f=fay.phase_end_time(values["column_height"], values["oil_density"],
+                                        values["water_density"], values["gravity"]),
+                 reduced=values["gravity"] * delta, area=area,
+                 volume=fay.cylinder_volume(values["column_width"], values["column_height"]),
+                 half=half)
+
+
+@dataclass
+class Fit:
+    exponent_extent: float
+    exponent_diameter: float
+    k1_extent: float
+    k1_diameter: float
+    window: tuple[float, float]   #: in t_f
+
+
+def fit(result: Result, window: tuple[float, float] = FIT_WINDOW) -> Fit:
+    """Exponents of D(t) and of the extent and Fay's k1 fitted to them over `window`
+    (in t_f, up to the end of the run): l = D/2 = k1 (g' A t^2)^(1/3) by least squares."""
+    spill = spill_of(result)
+    t = result.time
+    inside = (t >= window[0] * spill.t_f) & (t <= window[1] * spill.t_f * (1 + 1e-9))
+    scale = (spill.reduced * spill.area * t[inside] ** 2) ** (1 / 3)
+    values = []
+    for series in (result.extent, result.diameter):
+        half_length = series[inside] / 2
+        exponent = np.polyfit(np.log(t[inside]), np.log(half_length), 1)[0]
+        values += [float(exponent), float(np.sum(half_length * scale) / np.sum(scale**2))]
+    return Fit(values[0], values[2], values[1], values[3],
+               (window[0], min(window[1], float(t[-1] / spill.t_f))))
+
+
+@dataclass
+class Front:
+    time: float      #: s
+    speed: float     #: m/s, u_N
+    thickness: float  #: m, h_N
+    froude: float    #: u_N / sqrt(g' h_N)
+
+
+def fronts(result: Result, window: tuple[float, float] = FIT_WINDOW) -> list[Front]:
+    """The front's speed, thickness and Froude number at each stored profile in `window`:
+    u_N from the extent's local power law (fitted over t +- t_f/2), h_N the largest
+    thickness over the outer fifth of the slick (the head; the similarity solution's
+    thickness rises to the nose)."""
+    spill = spill_of(result)
+    profile = result.profile()
+    centre = result.summary["case_values"]["spread_centre"]
+    out = []
+    for time in np.unique(profile["time"]):
+        if not window[0] * spill.t_f <= time <= window[1] * spill.t_f * (1 + 1e-9):
+            continue
+        near = np.abs(result.time - time) <= 0.5 * spill.t_f
+        slope = np.polyfit(np.log(result.time[near]), np.log(result.extent[near]), 1)[0]
+        half_length = float(np.interp(time, result.time, result.extent)) / 2
+        speed = slope * half_length / time
+        rows = profile["time"] == time
+        distance = np.abs(profile["x"][rows] - centre)
+        head = (distance > 0.8 * half_length) & (distance <= half_length)
+        if not np.any(head):
+            continue
+        thickness = float(profile["thickness"][rows][head].max())
+        out.append(Front(float(time), float(speed), thickness,
+                         float(speed / math.sqrt(spill.reduced * thickness))))
+    return out
+
+
+def value_at(result: Result, factor: float, series: str = "extent") -> float:
+    """The run's extent (or D) at `factor` t_f, m."""
+    spill = spill_of(result)
+    return float(np.interp(factor * spill.t_f, result.time, getattr(result, series)))
+
+
+def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
+    """The order p of three solutions at spacings h, h/r, h/r^2: log(e1/e2) / log(r)."""
+    return math.log(abs((coarse - medium) / (medium - fine))) / math.log(ratio)
+
+
+def fay_planar(spill: Spill, t: np.ndarray) -> np.ndarray:
+    """Fay's one-dimensional law as a diameter, 2 x 1.5 (g' A t^2)^(1/3), m."""
+    return 2 * fay.coefficient("gravity_inertial", axisymmetric=False) * (
+        spill.reduced * spill.area * np.asarray(t) ** 2) ** (1 / 3)
+
+
+def fay_axisymmetric(spill: Spill, t: np.ndarray) -> np.ndarray:
+    """Fay's axisymmetric law for the column's cylinder, 2 x 1.14 (g' V t^2)^(1/4), m."""
+    return 2 * fay.coefficient("gravity_inertial") * (spill.reduced * spill.volume
+                                                      * np.asarray(t) ** 2) ** 0.25
+
+
+def write_document(results: dict[str, Result], path: Path = ROOT / "docs" / "validation.md") -> Path:
+    """docs/validation.md and its figures from the results of every study."""
+    lines = _document(results, path.parent)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C901
+    main = results["floating"]
+    spill = spill_of(main)
+    main_fit = fit(main)
+    front = fronts(main)
+    lines = [
+        "# The floating slick against physics",
+        "",
+        "Written by `python -m pyslick validate` from the runs it keeps in "
+        "`runs/validation/` (reused when their case is unchanged). The floating slick is "
+        "`cases/floating.nml`: the paper's oil column (1 m x 1 m, 850 kg/m3) floating in "
+        "moving water 3 m deep, released at t = 0, spreading in a 16 m tank, run by halves "
+        "against a symmetry plane at its axis (docs/model.md gives every equation and "
+        f"setting). t_f = {spill.t_f:.4f} s (Eq. 10), g' = g (rho_w - rho_o)/rho_w = "
+        f"{spill.reduced:.4f} m/s2, the slick's area A = {spill.area:.4f} m2 per m. Fay's "
+        "laws are late-time asymptotes, so they are compared over "
+        f"{FIT_WINDOW[0]:g}-{FIT_WINDOW[1]:g} t_f: the exponent of the half-length l = D/2 "
+        "against t, and k1 of l = k1 (g' A t^2)^(1/3) by least squares. The extent is the "
+        "width over which the oil is thicker than `extent_threshold` (column_height/50 = "
+        "2 cm), measured like D.",
+        "",
+        "## Spreading against Fay's laws",
+        "",
+        "| run | dx (m) | D(t_f) (m) | extent(t_f) (m) | D(5 t_f) (m) | D(8 t_f) (m) | exponent (extent, D) | k1 (extent, D) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name in ("dx0.04", "floating", "dx0.01"):
+        if name not in results:
+            continue
+        r = results[name]
+        f = fit(r)
+        d8 = f"{value_at(r, 8, 'diameter'):.3f}" if r.time[-1] >= 8 * spill_of(r).t_f * 0.999 else "-"
+        lines.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | "
+                     f"{value_at(r, 1, 'diameter'):.3f} | {value_at(r, 1):.3f} | "
+                     f"{value_at(r, 5, 'diameter'):.3f} | {d8} | {f.exponent_extent:.3f}, "
+                     f"{f.exponent_diameter:.3f} | {f.k1_extent:.3f}, {f.k1_diameter:.3f} |")
+    planar_tf = float(fay_planar(spill, spill.t_f))
+    axisymmetric_tf = float(fay_axisymmetric(spill, spill.t_f))
+    lines += [
+        "",
+        f"Fay's planar law (k1 = 1.5, the law of a 2D section) gives D(t_f) = {planar_tf:.3f} m, "
+        f"the axisymmetric one (k1 = 1.14, the paper's comparison) {axisymmetric_tf:.3f} m. "
+        f"Fitted over {main_fit.window[0]:g}-{main_fit.window[1]:.3g} t_f (the exponents "
+        "and k1 of the dx = 0.01 run are over its 2-5 t_f).",
+        "",
+        "![D(t) and the extent against Fay's laws](validation_spread.png)",
+        "",
+    ]
+    _plot_spread(results, spill, figures / "validation_spread.png")
+
+    lines += ["## The front", "",
+              "The similarity solution of a planar slick spreading as a layer on deep water "
+              "(shallow water equations, u = 2x/(3t), h quadratic in x) has l = k1 (g' A "
+              "t^2)^(1/3) with k1^3 = 27 Fr^2 / (24 - 4 Fr^2), Fr = u_N / sqrt(g' h_N) the "
+              "front's Froude number: checked here by substitution (h = h_c + x^2/(9 g' "
+              "t^2) from the momentum equation, h_N from the front condition, A from the "
+              "area under h), and Fr = sqrt(2) gives Fay's 1.5. The run's own front: u_N "
+              "from the extent's local power law, h_N the largest thickness over the outer "
+              "fifth of the slick.", "",
+              "| t / t_f | l (m) | u_N (m/s) | h_N (m) | Fr | k1 of the similarity solution |",
+              "|---|---|---|---|---|---|"]
+    for f in front:
+        lines.append(f"| {f.time / spill.t_f:.2f} | {value_at(main, f.time / spill.t_f) / 2:.3f} | "
+                     f"{f.speed:.3f} | {f.thickness:.3f} | {f.froude:.3f} | "
+                     f"{planar_k1(f.froude):.3f} |")
+    if front:
+        froude = float(np.mean([f.froude for f in front]))
+        lines += ["", f"Mean Fr over the window: {froude:.3f}, whose similarity k1 is "
+                  f"{planar_k1(froude):.3f}, against the fitted k1 = {main_fit.k1_extent:.3f} "
+                  f"({100 * (main_fit.k1_extent / planar_k1(froude) - 1):+.1f} %).", "",
+                  "![The thickness profile against the similarity shape](validation_profile.png)",
+                  ""]
+        _plot_profile(main, spill, froude, figures / "validation_profile.png")
+
+    lines += _convergence(results)
+    lines += _others(results)
+    lines += _conservation(results)
+    return lines
+
+
+def _convergence(results: dict[str, Result]) -> list[str]:
+    lines = ["## Convergence", ""]
+    names = [n for n in ("dx0.04", "floating", "dx0.01") if n in results]
+    lines += ["| run | dx (m) | extent(5 t_f) (m) | D(5 t_f) (m) | loop time (s) |",
+              "|---|---|---|---|---|"]
+    for name in names:
+        r = results[name]
+        lines.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | "
+                     f"{value_at(r, 5):.3f} | {value_at(r, 5, 'diameter'):.3f} | "
+                     f"{r.summary['loop_time_s']:.0f} |")
+    if len(names) == 3:
+        e = [value_at(results[n], 5) for n in names]
+        d = [value_at(results[n], 5, "diameter") for n in names]
+        lines += ["", f"dx 0.02 -> 0.01 changes the extent at 5 t_f by "
+                  f"{100 * (e[2] / e[1] - 1):+.1f} % and D by {100 * (d[2] / d[1] - 1):+.1f} %; "
+                  f"observed orders {observed_order(*e):.2f} (extent) and "
+                  f"{observed_order(*d):.2f} (D)."]
+    steps = [n for n in ("floating", "dt2", "dt4") if n in results]
+    lines += ["", "| run | time step (s) | extent(5 t_f) (m) | D(5 t_f) (m) |", "|---|---|---|---|"]
+    for name in steps:
+        r = results[name]
+        lines.append(f"| {name} | {r.summary['time_step_s']:.3e} | {value_at(r, 5):.3f} | "
+                     f"{value_at(r, 5, 'diameter'):.3f} |")
+    if len(steps) == 3:
+        e = [value_at(results[n], 5) for n in steps]
+        lines += ["", f"dt/4 changes the extent at 5 t_f by {100 * (e[2] / e[0] - 1):+.1f} %."]
+    depth = [n for n in ("depth1.5-dx0.04", "dx0.04", "depth4.5-dx0.04") if n in results]
+    lines += ["", "Depth (dx = 0.04 m, 8 t_f):", "",
+              "| run | water depth (m) | extent(8 t_f) (m) | D(8 t_f) (m) | k1 (extent) |",
+              "|---|---|---|---|---|"]
+    for name in depth:
+        r = results[name]
+        lines.append(f"| {name} | {r.summary['case_values']['water_depth']:g} | "
+                     f"{value_at(r, 8):.3f} | {value_at(r, 8, 'diameter'):.3f} | "
+                     f"{fit(r).k1_extent:.3f} |")
+    if "full-domain" in results:
+        half, whole = results["floating"], results["full-domain"]
+        end = min(half.time[-1], whole.time[-1])
+        t = np.linspace(0, end, 200)
+        gap = np.abs(np.interp(t, half.time, half.extent) - np.interp(t, whole.time, whole.extent))
+        lines += ["", "Symmetry plane: the half domain against the whole (dx = 0.02 m, to 5 t_f): "
+                  f"the extents differ by at most {gap.max():.3f} m "
+                  f"({100 * gap.max() / value_at(whole, 5):.1f} % of the extent at 5 t_f); "
+                  f"D at 5 t_f {value_at(half, 5, 'diameter'):.3f} against "
+                  f"{value_at(whole, 5, 'diameter'):.3f} m; loop times "
+                  f"{half.summary['loop_time_s']:.0f} s (to 8 t_f) and "
+                  f"{whole.summary['loop_time_s']:.0f} s (to 5 t_f)."]
+    return lines + [""]
+
+
+def _others(results: dict[str, Result]) -> list[str]:
+    lines = ["## Other oils and spills", "",
+             "| run | oil (kg/m3) | column (m) | t_f (s) | exponent (extent) | k1 (extent) | k1 / k1 of the floating slick |",
+             "|---|---|---|---|---|---|---|"]
+    base = fit(results["floating"]).k1_extent
+    for name in ("floating", "oil900", "oil750", "column0.5"):
+        if name not in results:
+            continue
+        r = results[name]
+        values = r.summary["case_values"]
+        f = fit(r)
+        lines.append(f"| {name} | {values['oil_density']:g} | {values['column_width']:g} x "
+                     f"{values['column_height']:g} | {spill_of(r).t_f:.4f} | "
+                     f"{f.exponent_extent:.3f} | {f.k1_extent:.3f} | {f.k1_extent / base:.3f} |")
+    return lines + [""]
+
+
+def _conservation(results: dict[str, Result]) -> list[str]:
+    lines = ["## Conservation and the interface", ""]
+    for name in ("floating",):
+        r = results[name]
+        p = r.particles
+        oil, water = p["phase"] == 1, p["phase"] == 2
+        values = r.summary["case_values"]
+        level = values["water_depth"]
+        spacing = values["particle_spacing"]
+        draft = values["oil_density"] / values["water_density"] * values["column_height"]
+        deep = int(np.sum(oil & (p["y"] < level - draft - 2 * spacing)))
+        lines += [f"The {name} run keeps {int(oil.sum())} oil and {int(water.sum())} water "
+                  "particles of constant mass (each phase's mass is the sum of its "
+                  "particles' and so constant to the last bit; tests/test_phases.py checks "
+                  f"it to 1e-12). At its end {deep} oil particles lie more than two "
+                  "particle spacings below the column's initial base; its densities stayed "
+                  f"within {100 * r.summary['max_density_deviation']:.1f} % of rest, its "
+                  f"Courant number under {r.summary['max_courant']:.2f}.", ""]
+    return lines
+
+
+def _plot_spread(results, spill, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axis = plt.subplots(figsize=(7, 4.5))
+    for name, style in (("dx0.04", ":"), ("floating", "-"), ("dx0.01", "--")):
+        if name not in results:
+            continue
+        r = results[name]
+        label = f"dx = {r.summary['case_values']['particle_spacing']:g} m"
+        axis.plot(r.time / spill.t_f, r.extent, style, color="C0", label=f"extent, {label}")
+        axis.plot(r.time / spill.t_f, r.diameter, style, color="C1", label=f"D, {label}")
+    t = np.linspace(0.1, 8, 200) * spill.t_f
+    axis.plot(t / spill.t_f, fay_planar(spill, t), color="k", label="Fay, planar (k1 = 1.5)")
+    axis.plot(t / spill.t_f, fay_axisymmetric(spill, t), color="grey",
+              label="Fay, axisymmetric (k1 = 1.14)")
+    axis.axvspan(*FIT_WINDOW, color="0.93")
+    axis.set_xscale("log")
+    axis.set_yscale("log")
+    axis.set_xlabel("t / t_f")
+    axis.set_ylabel("slick width (m)")
+    axis.legend(fontsize=7)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def _plot_profile(result, spill, froude, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    profile = result.profile()
+    centre = result.summary["case_values"]["spread_centre"]
+    figure, axis = plt.subplots(figsize=(6, 4))
+    for time in np.unique(profile["time"]):
+        if time < FIT_WINDOW[0] * spill.t_f:
+            continue
+        rows = profile["time"] == time
+        half_length = float(np.interp(time, result.time, result.extent)) / 2
+        fronts_now = [f for f in fronts(result) if f.time == time]
+        if not fronts_now:
+            continue
+        xi = np.abs(profile["x"][rows] - centre) / half_length
+        axis.plot(xi, profile["thickness"][rows] / fronts_now[0].thickness, ".", ms=3,
+                  label=f"t = {time / spill.t_f:.1f} t_f")
+    xi = np.linspace(0, 1, 50)
+    axis.plot(xi, similarity_shape(froude, xi), "k", label=f"similarity, Fr = {froude:.2f}")
+    axis.set_xlabel("x / l")
+    axis.set_ylabel("h / h_N")
+    axis.set_xlim(0, 1.2)
+    axis.legend(fontsize=7)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def validate(output_root: Path = ROOT / "runs", workers: int = 2) -> Path:
+    """Run (or reuse) every study and write docs/validation.md; its path."""
+    return write_document(run_studies(output_root, workers))
+
+
 def main() -> None:  # pragma: no cover - the command line
-    run_studies(workers=int(os.environ.get("PYSLICK_WORKERS", "2")))
+    print(validate(workers=int(os.environ.get("PYSLICK_WORKERS", "2"))))
 
 
 if __name__ == "__main__":  # pragma: no cover

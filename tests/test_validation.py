@@ -1,0 +1,101 @@
+"""The floating slick's analysis: the similarity relation, the fits, and the paper's
+workflow with the three models."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import SMALL_CASE, write_case
+from pyslick import validation
+from pyslick.result import Result
+
+
+def test_similarity_coefficient_by_substitution():
+    # The planar similarity solution, substituted back: u = 2x/(3t), h = h_c + x^2/(9 g t^2)
+    # satisfies h_t + (u h)_x = 0 only with the area fixed, and the front condition
+    # u_N = Fr sqrt(g h_N) then gives l = k1 (g A t^2)^(1/3) with k1^3 = 27 Fr^2/(24 - 4 Fr^2).
+    g, area = 1.4715, 1.0
+    for froude in (0.9, 1.19, math.sqrt(2)):
+        k1 = validation.planar_k1(froude)
+        length = lambda t: k1 * (g * area * t**2) ** (1 / 3)  # noqa: E731
+        for t in (1.0, 3.0):
+            l = length(t)
+            h_n = (2 * l / (3 * t)) ** 2 / (froude**2 * g)
+            h_c = h_n - l**2 / (9 * g * t**2)
+            x = np.linspace(0, l, 20001)
+            h = h_c + x**2 / (9 * g * t**2)
+            # Half the slick holds half the area.
+            assert np.trapezoid(h, x) == pytest.approx(area / 2, rel=1e-6)
+            assert h_c > 0
+        # The shape the document compares with is h / h_N of this solution.
+        xi = np.array([0.0, 0.5, 1.0])
+        assert validation.similarity_shape(froude, xi)[-1] == pytest.approx(1.0)
+    assert validation.planar_k1(math.sqrt(2)) == pytest.approx(1.5)
+    assert validation.planar_k1(1.19) == pytest.approx(1.28, abs=0.005)
+
+
+def fake_result(k1=1.2, exponent=2 / 3, tmp_path=None):
+    """A Result whose extent and D follow l = k1 (g' A t^2)^(1/3) t^(exponent - 2/3)."""
+    t_f = 0.8244
+    t = np.linspace(0.01, 8 * t_f, 400)
+    g = 9.81 * 0.15
+    half = k1 * (g * 1.0 * t**2) ** (1 / 3) * (t / t_f) ** (exponent - 2 / 3)
+    values = {"symmetry": False, "oil_density": 850.0, "water_density": 1000.0,
+              "gravity": 9.81, "column_height": 1.0, "column_width": 1.0,
+              "spread_centre": 8.0}
+    particles = {"phase": np.ones(100), "mass": np.full(100, 850.0 * 0.01)}
+    return Result(name="fake", directory=Path(tmp_path or "."), time=t, diameter=2 * half,
+                  left_front=8 - half, right_front=8 + half, extent=2 * half,
+                  particles=particles, oil_particles=100, steps=400,
+                  fay_diameter_final=0.0, wall_time=0.0,
+                  summary={"case_values": values})
+
+
+@pytest.mark.parametrize("k1,exponent", [(1.5, 2 / 3), (0.9, 0.8)])
+def test_fit_recovers_exponent_and_coefficient(k1, exponent):
+    fitted = validation.fit(fake_result(k1, exponent))
+    assert fitted.exponent_extent == pytest.approx(exponent, abs=1e-9)
+    assert fitted.exponent_diameter == pytest.approx(exponent, abs=1e-9)
+    if exponent == 2 / 3:
+        assert fitted.k1_extent == pytest.approx(k1, rel=1e-9)
+    assert fitted.window == (2.0, 8.0)
+
+
+def test_observed_order():
+    # Errors 0.4, 0.1, 0.025 against a limit of 1: second order.
+    assert validation.observed_order(1.4, 1.1, 1.025) == pytest.approx(2.0)
+
+
+FLOATING_SMALL = """
+&scene tank_length = 16.0, column_centre = 8.0, spread_centre = 8.0, water = 'moving',
+  water_depth = 1.5, particle_spacing = 0.1, symmetry = .true. /
+&sph pressure_gradient = 'symmetric', renormalise_every = 0, density_diffusion = 0.1,
+  av_alpha = 0.05, eos_b = 2.0e4 /
+&time time_step = 0.0, cfl_number = 0.1 /
+"""
+
+
+def test_paper_workflow_with_three_models(tmp_path):
+    from pyslick.sweep import floating_run, sweep, write_model_comparison
+
+    small = write_case(tmp_path, SMALL_CASE, "small.nml")
+    floating_case = write_case(tmp_path, FLOATING_SMALL, "floating.nml")
+    full = sweep(small, (0.7, 0.92), output_root=tmp_path / "runs", name="full", workers=1,
+                 progress=False)
+    reduced = sweep(small, (0.7, 0.92), output_root=tmp_path / "runs", name="reduced",
+                    workers=1, progress=False, gravity_model="reduced")
+    floating = floating_run(tmp_path / "runs", threads=1, case=floating_case)
+    assert floating.time[-1] == pytest.approx(0.8244, abs=1e-3)   # t_f of Eq. 10
+    assert floating_run(tmp_path / "runs", case=floating_case).wall_time == floating.wall_time
+    files = write_model_comparison(full, reduced, floating, tmp_path / "runs" / "models")
+    table = (tmp_path / "runs" / "models" / "table2.md").read_text()
+    assert "floating: D (m)" in table and "Fay planar (m)" in table
+    assert "CR acts only at the tank's walls" in table
+    rows = [line for line in table.splitlines() if line.startswith("| 0.")]
+    assert len(rows) == 2
+    # The planar law at t_f: 2 x 1.5 (A h0)^(1/3) = 3 m for any density (g Delta t_f^2 = h0),
+    # here at the run's last step, a fraction of a step past t_f.
+    assert float(rows[0].split("|")[6]) == pytest.approx(3.0, rel=2e-3)
+    assert all(path.is_file() for path in files)
