@@ -44,28 +44,32 @@ def _t_f(height: float, oil_density: float, water_density: float = 1000.0) -> fl
     return fay.phase_end_time(height, oil_density, water_density)
 
 
-#: The studies: name -> runs. The first run of "main" is the floating slick itself.
+#: The studies: name -> runs. The floating slick itself is run at dx = 0.02 m; the
+#: studies that compare variants do so at dx = 0.04 m, where a run to 8 t_f takes
+#: minutes rather than an hour (the 0.5 m column at dx = 0.02 m has the same particles
+#: per column height). A dx = 0.01 m run of the floating slick takes about eight hours
+#: here, so the resolution study goes from 0.08 to 0.02 m.
+COARSE = {"particle_spacing": 0.04}
 STUDIES: dict[str, list[Run]] = {
     "main": [Run("floating")],
-    "resolution": [Run("dx0.04", {"particle_spacing": 0.04}),
-                   Run("floating"),
-                   Run("dx0.01", {"particle_spacing": 0.01}, end_factor=5.0)],
-    "time step": [Run("floating"),
-                  Run("dt2", {"cfl_number": 0.05}, end_factor=5.0),
-                  Run("dt4", {"cfl_number": 0.025}, end_factor=5.0)],
-    "depth": [Run("depth1.5-dx0.04", {"particle_spacing": 0.04, "water_depth": 1.5}),
-              Run("dx0.04", {"particle_spacing": 0.04}),
-              Run("depth4.5-dx0.04", {"particle_spacing": 0.04, "water_depth": 4.5})],
+    "resolution": [Run("dx0.08", {"particle_spacing": 0.08}),
+                   Run("dx0.04", COARSE),
+                   Run("floating")],
+    "time step": [Run("dx0.04", COARSE),
+                  Run("dt2-dx0.04", {**COARSE, "cfl_number": 0.05}, end_factor=5.0),
+                  Run("dt4-dx0.04", {**COARSE, "cfl_number": 0.025}, end_factor=5.0)],
+    "depth": [Run("depth1.5-dx0.04", {**COARSE, "water_depth": 1.5}),
+              Run("dx0.04", COARSE),
+              Run("depth4.5-dx0.04", {**COARSE, "water_depth": 4.5})],
     "other oils and spills": [
-        Run("floating"),
-        Run("oil900", {"oil_density": 900.0}),
-        Run("oil750", {"oil_density": 750.0}),
+        Run("dx0.04", COARSE),
+        Run("oil900-dx0.04", {**COARSE, "oil_density": 900.0}),
+        Run("oil750-dx0.04", {**COARSE, "oil_density": 750.0}),
         Run("column0.5", {"column_width": 0.5, "column_height": 0.5, "water_depth": 1.5}),
     ],
-    "symmetry plane": [Run("floating"),
-                       Run("full-domain", {"symmetry": False}, end_factor=5.0)],
+    "symmetry plane": [Run("dx0.04", COARSE),
+                       Run("full-domain-dx0.04", {**COARSE, "symmetry": False}, end_factor=5.0)],
 }
-
 
 def runs() -> list[Run]:
     """Every run of every study, once, cheapest first."""
@@ -73,8 +77,9 @@ def runs() -> list[Run]:
     for study in STUDIES.values():
         for run in study:
             seen.setdefault(run.name, run)
-    order = ["dx0.04", "depth1.5-dx0.04", "depth4.5-dx0.04", "column0.5", "floating",
-             "oil750", "oil900", "full-domain", "dt2", "dt4", "dx0.01"]
+    order = ["floating", "dx0.08", "dx0.04", "depth1.5-dx0.04", "depth4.5-dx0.04",
+             "column0.5", "oil750-dx0.04", "oil900-dx0.04", "full-domain-dx0.04",
+             "dt2-dx0.04", "dt4-dx0.04"]
     return sorted(seen.values(), key=lambda r: order.index(r.name) if r.name in order else 99)
 
 
@@ -85,14 +90,22 @@ def case_of(run: Run, output_root: Path) -> Case:
     height = overrides.get("column_height", base.get("column_height", 1.0))
     oil = overrides.get("oil_density", base.get("oil_density", 850.0))
     overrides["end_time"] = round(run.end_factor * _t_f(height, oil), 4)
+    # Checkpoints, so that an interrupted validation goes on where its runs stopped.
     return base.replace(run_name=run.name, output_root=str(output_root / "validation"),
-                        progress=False, **overrides)
+                        progress=False, checkpoint_every=5000, **overrides)
 
 
 def _run_one(groups: dict, name: str) -> str:
+    from .errors import CaseError
     from .runner import run
 
     case = Case(groups, name=name, source=CASE)
+    directory = Path(groups["output"]["output_root"]) / name
+    if (directory / "checkpoint.bin").is_file():
+        try:
+            return str(run(case, quiet=True, threads=1, resume=True).directory)
+        except CaseError:
+            pass  # a checkpoint of another case: start afresh
     return str(run(case, quiet=True, threads=1).directory)
 
 
@@ -268,7 +281,7 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
         "| run | dx (m) | D(t_f) (m) | extent(t_f) (m) | D(5 t_f) (m) | D(8 t_f) (m) | exponent (extent, D) | k1 (extent, D) |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for name in ("dx0.04", "floating", "dx0.01"):
+    for name in ("dx0.08", "dx0.04", "floating"):
         if name not in results:
             continue
         r = results[name]
@@ -284,8 +297,7 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
         "",
         f"Fay's planar law (k1 = 1.5, the law of a 2D section) gives D(t_f) = {planar_tf:.3f} m, "
         f"the axisymmetric one (k1 = 1.14, the paper's comparison) {axisymmetric_tf:.3f} m. "
-        f"Fitted over {main_fit.window[0]:g}-{main_fit.window[1]:.3g} t_f (the exponents "
-        "and k1 of the dx = 0.01 run are over its 2-5 t_f).",
+        f"Fitted over {main_fit.window[0]:g}-{main_fit.window[1]:.3g} t_f.",
         "",
         "![D(t) and the extent against Fay's laws](validation_spread.png)",
         "",
@@ -324,7 +336,7 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
 
 def _convergence(results: dict[str, Result]) -> list[str]:
     lines = ["## Convergence", ""]
-    names = [n for n in ("dx0.04", "floating", "dx0.01") if n in results]
+    names = [n for n in ("dx0.08", "dx0.04", "floating") if n in results]
     lines += ["| run | dx (m) | extent(5 t_f) (m) | D(5 t_f) (m) | loop time (s) |",
               "|---|---|---|---|---|"]
     for name in names:
@@ -335,12 +347,15 @@ def _convergence(results: dict[str, Result]) -> list[str]:
     if len(names) == 3:
         e = [value_at(results[n], 5) for n in names]
         d = [value_at(results[n], 5, "diameter") for n in names]
-        lines += ["", f"dx 0.02 -> 0.01 changes the extent at 5 t_f by "
+        lines += ["", f"dx 0.04 -> 0.02 changes the extent at 5 t_f by "
                   f"{100 * (e[2] / e[1] - 1):+.1f} % and D by {100 * (d[2] / d[1] - 1):+.1f} %; "
                   f"observed orders {observed_order(*e):.2f} (extent) and "
-                  f"{observed_order(*d):.2f} (D)."]
-    steps = [n for n in ("floating", "dt2", "dt4") if n in results]
-    lines += ["", "| run | time step (s) | extent(5 t_f) (m) | D(5 t_f) (m) |", "|---|---|---|---|"]
+                  f"{observed_order(*d):.2f} (D). dx = 0.01 m was not run: about eight "
+                  "hours on this machine's two cores (docs/performance.md); issue 13's "
+                  "speed-ups are for it."]
+    steps = [n for n in ("dx0.04", "dt2-dx0.04", "dt4-dx0.04") if n in results]
+    lines += ["", "Time step (dx = 0.04 m):", "",
+              "| run | time step (s) | extent(5 t_f) (m) | D(5 t_f) (m) |", "|---|---|---|---|"]
     for name in steps:
         r = results[name]
         lines.append(f"| {name} | {r.summary['time_step_s']:.3e} | {value_at(r, 5):.3f} | "
@@ -357,12 +372,14 @@ def _convergence(results: dict[str, Result]) -> list[str]:
         lines.append(f"| {name} | {r.summary['case_values']['water_depth']:g} | "
                      f"{value_at(r, 8):.3f} | {value_at(r, 8, 'diameter'):.3f} | "
                      f"{fit(r).k1_extent:.3f} |")
-    if "full-domain" in results:
-        half, whole = results["floating"], results["full-domain"]
+    if "full-domain-dx0.04" in results:
+        half, whole = results["dx0.04"], results["full-domain-dx0.04"]
         end = min(half.time[-1], whole.time[-1])
         t = np.linspace(0, end, 200)
         gap = np.abs(np.interp(t, half.time, half.extent) - np.interp(t, whole.time, whole.extent))
-        lines += ["", "Symmetry plane: the half domain against the whole (dx = 0.02 m, to 5 t_f): "
+        lines += ["", "Symmetry plane: the half domain against the whole (dx = 0.04 m, to 5 t_f; "
+                  "the half has 13 of the 25 columns of oil, 4 % more oil than the whole's "
+                  "half): "
                   f"the extents differ by at most {gap.max():.3f} m "
                   f"({100 * gap.max() / value_at(whole, 5):.1f} % of the extent at 5 t_f); "
                   f"D at 5 t_f {value_at(half, 5, 'diameter'):.3f} against "
@@ -374,10 +391,12 @@ def _convergence(results: dict[str, Result]) -> list[str]:
 
 def _others(results: dict[str, Result]) -> list[str]:
     lines = ["## Other oils and spills", "",
-             "| run | oil (kg/m3) | column (m) | t_f (s) | exponent (extent) | k1 (extent) | k1 / k1 of the floating slick |",
+             "At dx = 0.04 m (the 0.5 m column at dx = 0.02 m: the same particles per column "
+             "height), against the paper's oil and column at dx = 0.04 m:", "",
+             "| run | oil (kg/m3) | column (m) | t_f (s) | exponent (extent) | k1 (extent) | k1 / k1 of dx0.04 |",
              "|---|---|---|---|---|---|---|"]
-    base = fit(results["floating"]).k1_extent
-    for name in ("floating", "oil900", "oil750", "column0.5"):
+    base = fit(results["dx0.04"]).k1_extent
+    for name in ("dx0.04", "oil900-dx0.04", "oil750-dx0.04", "column0.5"):
         if name not in results:
             continue
         r = results[name]
@@ -417,7 +436,7 @@ def _plot_spread(results, spill, path):
     import matplotlib.pyplot as plt
 
     figure, axis = plt.subplots(figsize=(7, 4.5))
-    for name, style in (("dx0.04", ":"), ("floating", "-"), ("dx0.01", "--")):
+    for name, style in (("dx0.08", ":"), ("dx0.04", "--"), ("floating", "-")):
         if name not in results:
             continue
         r = results[name]
