@@ -1,11 +1,12 @@
 !> File-system operations the Fortran standard lacks (directories, atomic rename,
 !> removal), through the C library.
 module slick_files
-  use, intrinsic :: iso_c_binding, only: c_int, c_char, c_null_char
+  use, intrinsic :: iso_c_binding, only: c_int, c_char, c_null_char, c_ptr, c_size_t, &
+                                         c_associated
   use slick_kinds, only: message_length
   implicit none
   private
-  public :: make_directories, replace_file, remove_file
+  public :: make_directories, replace_file, remove_file, absolute_path
 
   interface
     integer(c_int) function c_mkdir(path, mode) bind(c, name='mkdir')
@@ -21,6 +22,11 @@ module slick_files
       import :: c_int, c_char
       character(kind=c_char), intent(in) :: path(*)
     end function c_remove
+    type(c_ptr) function c_getcwd(buffer, size) bind(c, name='getcwd')
+      import :: c_ptr, c_char, c_size_t
+      character(kind=c_char), intent(out) :: buffer(*)
+      integer(c_size_t), value :: size
+    end function c_getcwd
   end interface
 
   integer(c_int), parameter :: directory_mode = int(o'755', c_int)
@@ -53,6 +59,29 @@ contains
     integer(c_int) :: ignored
     ignored = c_remove(trim(path)//c_null_char)
   end subroutine remove_file
+
+  !> `path` made absolute: a relative path is taken from the working directory.
+  function absolute_path(path) result(absolute)
+    character(len=*), intent(in) :: path
+    character(len=:), allocatable :: absolute
+    character(kind=c_char) :: buffer(4096)
+    integer :: k
+    absolute = trim(path)
+    if (len(absolute) > 0) then
+      if (absolute(1:1) == '/') return
+    end if
+    if (.not. c_associated(c_getcwd(buffer, int(size(buffer), c_size_t)))) return
+    k = findloc(buffer, c_null_char, dim=1)
+    if (k <= 1) return
+    block
+      character(len=k - 1) :: directory
+      integer :: m
+      do m = 1, k - 1
+        directory(m:m) = buffer(m)
+      end do
+      absolute = directory//'/'//trim(path)
+    end block
+  end function absolute_path
 
   logical function is_directory(path)
     character(len=*), intent(in) :: path

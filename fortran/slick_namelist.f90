@@ -10,7 +10,7 @@ module slick_namelist
   implicit none
   private
   public :: namelist_item, namelist_group, read_text_file, parse_groups
-  public :: lower, snippet, max_case_bytes
+  public :: lower, snippet, max_case_bytes, closest
 
   !> Largest case file read: a case is a few kB, so anything past this is no case file.
   integer, parameter :: max_case_bytes = 1048576
@@ -285,6 +285,42 @@ contains
     s = trim(s)
     if (pos + 29 < len(text)) s = s//'...'
   end function snippet
+
+  !> The name among `names` closest to `name` (fewest single-letter edits), when it is
+  !> within two edits or one of them holds the other; '' otherwise: the "did you mean"
+  !> of a misspelt variable.
+  pure function closest(name, names) result(best)
+    character(len=*), intent(in) :: name, names(:)
+    character(len=:), allocatable :: best
+    integer :: k, distance, fewest
+    best = ''
+    fewest = 3
+    do k = 1, size(names)
+      distance = edits(trim(name), trim(names(k)))
+      if (distance < fewest .or. (best == '' .and. len_trim(name) >= 3 .and. &
+          (index(trim(names(k)), trim(name)) > 0 .or. index(trim(name), trim(names(k))) > 0))) then
+        fewest = min(distance, fewest)
+        best = trim(names(k))
+      end if
+    end do
+  end function closest
+
+  !> Levenshtein distance between a and b.
+  pure integer function edits(a, b)
+    character(len=*), intent(in) :: a, b
+    integer :: row(0:len(b)), previous, diagonal, i, j
+    row = [(j, j = 0, len(b))]
+    do i = 1, len(a)
+      diagonal = row(0)
+      row(0) = i
+      do j = 1, len(b)
+        previous = row(j)
+        row(j) = min(row(j) + 1, row(j - 1) + 1, diagonal + merge(0, 1, a(i:i) == b(j:j)))
+        diagonal = previous
+      end do
+    end do
+    edits = row(len(b))
+  end function edits
 
   !> The text with ASCII capitals made small.
   pure function lower(text) result(out)

@@ -3,7 +3,7 @@
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
   use slick_kinds, only: dp, hp, i8, dims, message_length, path_length, precision_name
-  use slick_status, only: status_ok, status_output_failed, status_interrupted
+  use slick_status, only: status_ok, status_output_failed, status_interrupted, status_unstable
   use slick_namelist, only: read_text_file
   use slick_checkpoint, only: write_checkpoint, read_checkpoint, case_fingerprint, &
                               checkpoint_file
@@ -48,6 +48,8 @@ module slick_simulation
     integer :: resumed_from_step = 0         !< the checkpoint's step, 0 for a fresh run
     integer :: interrupted_by = 0            !< the signal that stopped the run, or 0
     character(len=message_length) :: warning = ''
+    !> Why a health check stopped the run ('' when none did).
+    character(len=message_length) :: diagnosis = ''
     !> When the oil first came within a kernel support of a side wall, s (-1: never).
     real(dp) :: wall_reached = -1.0_dp
     character(len=path_length) :: directory = ''
@@ -88,7 +90,8 @@ contains
     real(dp), allocatable :: thickness(:)
     logical, allocatable :: touching(:)
     integer :: total_steps, rows, next_progress, k
-    integer(i8) :: clock_start, clock_now, clock_rate, loop_start
+    integer(i8) :: clock_start, clock_now, clock_rate, loop_start, progress_clock
+    integer :: progress_step
     logical :: ok, echo
 
     status = status_ok
@@ -167,6 +170,8 @@ contains
     next_progress = 1 + (10 * state%step) / total_steps
 
     call system_clock(loop_start)
+    progress_clock = loop_start
+    progress_step = state%step
     call catch_signals()
     do while (state%step < total_steps)
       call advance(state)
@@ -198,6 +203,20 @@ contains
       if (record%interrupted_by /= 0) exit
     end do
     call release_signals()
+    ! A run a health check stopped keeps what it computed: the series to the last good
+    ! step, the state at the failure (particles.csv and a VTK snapshot), and a summary
+    ! marked "unstable" with the diagnosis; it then returns the check's status.
+    if (status == status_unstable) then
+      if (record%wall_reached >= 0.0_dp) then
+        write (record%diagnosis, '(a,f0.3,a)') trim(message)//' (the oil had reached a '// &
+          'side wall at t = ', record%wall_reached, ' s: the tank is too short for this '// &
+          'end_time; lengthen tank_length)'
+      else
+        record%diagnosis = message
+      end if
+      status = status_ok
+      call snapshot()
+    end if
     if (status /= status_ok) then
       call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
       return
@@ -251,7 +270,10 @@ contains
     record%wall_time = real(clock_now - clock_start, dp) / real(clock_rate, dp)
     call write_summary(trim(record%directory)//'/summary.json', summary_of(case, record), &
                        status, message)
-    if (status == status_ok .and. record%interrupted_by /= 0) then
+    if (status == status_ok .and. len_trim(record%diagnosis) > 0) then
+      status = status_unstable
+      message = record%diagnosis
+    else if (status == status_ok .and. record%interrupted_by /= 0) then
       status = status_interrupted
       write (message, '(a,i0,a,es10.3,a)') trim(case%path)//': interrupted by '// &
         signal_name(record%interrupted_by)//' at step ', state%step, ' (t = ', &
@@ -367,7 +389,12 @@ contains
       real(dp) :: elapsed, remaining
       call system_clock(clock_now)
       elapsed = real(clock_now - clock_start, dp) / real(clock_rate, dp)
-      remaining = elapsed * real(total_steps - state%step, dp) / real(state%step, dp)
+      ! From the pace of the last tenth of the run, not of the whole: on a shared machine
+      ! the pace changes.
+      remaining = real(clock_now - progress_clock, dp) / real(clock_rate, dp) &
+                  * real(total_steps - state%step, dp) / real(max(state%step - progress_step, 1), dp)
+      progress_clock = clock_now
+      progress_step = state%step
       write (output_unit, '(a,i3,a,i0,a,i0,a,f7.4,a,f7.4,a,f8.1,a,f8.1,a)') '  ', &
         nint(100.0_dp * state%step / total_steps), '%  step ', state%step, '/', total_steps, &
         '  t = ', state%step * state%time_step, ' s  D = ', record%series(rows, 2), &
@@ -435,15 +462,19 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(33)
+    type(summary_entry) :: entries(34)
     integer :: last, threads
     last = size(record%series, 1)
     threads = 1
     !$ threads = omp_get_max_threads()
     entries(1) = text_entry('case', case%path)
     entries(2) = text_entry('run_name', case%output%run_name)
-    entries(3) = text_entry('status', merge('interrupted', 'completed  ', &
-                                            record%interrupted_by /= 0))
+    if (len_trim(record%diagnosis) > 0) then
+      entries(3) = text_entry('status', 'unstable')
+    else
+      entries(3) = text_entry('status', merge('interrupted', 'completed  ', &
+                                              record%interrupted_by /= 0))
+    end if
     entries(4) = integer_entry('oil_particles', record%oil_particles)
     entries(5) = integer_entry('water_particles', record%water_particles)
     entries(6) = integer_entry('steps', record%steps)
@@ -476,6 +507,7 @@ contains
     entries(31) = integer_entry('moving_particles', record%moving_particles)
     entries(32) = real_entry('extent_m', record%series(last, 5))
     entries(33) = real_entry('wall_reached_s', record%wall_reached)
+    entries(34) = text_entry('diagnosis', record%diagnosis)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

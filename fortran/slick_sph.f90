@@ -7,6 +7,7 @@ program slick_sph
   use slick_status, only: status_ok, status_usage
   use slick_case, only: case_config, read_case
   use slick_simulation, only: run_record, run_case
+  use slick_files, only: absolute_path
   implicit none
   type(case_config) :: case
   type(run_record) :: record
@@ -16,6 +17,18 @@ program slick_sph
   logical :: resume
 
   resume = .false.
+  if (command_argument_count() == 1) then
+    call get_command_argument(1, path)
+    if (trim(path) == '--help' .or. trim(path) == '-h') then
+      write (output_unit, '(a)') 'usage: slick_sph [--resume] CASE.nml', '', &
+        'Run the case file CASE.nml (Fortran namelists; README.md lists every group and', &
+        'variable) and write its run directory, output_root/run_name (default runs/ and the', &
+        'case file''s stem, relative to the working directory). With --resume, go on from', &
+        'the checkpoint in the run directory. OMP_NUM_THREADS sets the threads.', &
+        'Exit status 0 when the run finished; README.md tables the others.'
+      stop
+    end if
+  end if
   if (command_argument_count() == 2) then
     call get_command_argument(1, path)
     resume = trim(path) == '--resume'
@@ -36,20 +49,23 @@ program slick_sph
   end if
 
   last = size(record%series, 1)
+  ! The same lines as pyslick's (python -m pyslick run), from the same numbers.
   write (output_unit, '(a)') 'slick_sph: finished '//trim(path)
-  write (output_unit, '(a,i0,a,i0,a)') '  particles          ', record%oil_particles, ' oil, ', &
-    record%water_particles, ' water'
+  write (output_unit, '(a,i0,a,i0,a,i0,a)') '  particles          ', record%oil_particles, &
+    ' oil, ', record%water_particles, ' water and walls (', record%moving_particles, ' moving)'
   write (output_unit, '(a,i0,a,es10.3,a)') '  steps              ', record%steps, ' of ', &
-    case%time%time_step, ' s'
+    record%time_step, ' s'
   write (output_unit, '(a,f10.4,a)') '  end time           ', record%series(last, 1), ' s'
-  write (output_unit, '(a,f10.4,a)') '  diameter (SPH)     ', record%series(last, 2), ' m'
+  write (output_unit, '(a,f10.4,a,f0.3,a)') '  diameter (SPH)     ', record%series(last, 2), &
+    ' m (', record%series(last, 2) / record%fay_final, ' x Fay)'
   write (output_unit, '(a,f10.4,a)') '  diameter (Fay)     ', record%fay_final, ' m'
+  write (output_unit, '(a,f10.4,a)') '  extent             ', record%series(last, 5), ' m'
   write (output_unit, '(a,f10.3,a)') '  wall time          ', record%wall_time, ' s'
   write (output_unit, '(a,f10.3,a)') '  time loop          ', record%loop_time, ' s'
   write (output_unit, '(a,es10.3)') '  particle-steps/s   ', &
     record%moving_particles * real(record%steps - record%resumed_from_step, dp) &
     / max(record%loop_time, 1.0e-9_dp)
-  write (output_unit, '(a)') '  results in         '//trim(record%directory)
+  write (output_unit, '(a)') '  results in         '//absolute_path(record%directory)
   if (len_trim(record%warning) > 0) write (output_unit, '(a)') '  warning            '// &
     trim(record%warning)
 end program slick_sph

@@ -40,7 +40,7 @@ module slick_status
     'the case file does not exist or cannot be read', &
     'unknown group or variable, malformed namelist, value of the wrong type', &
     'a value outside what is allowed (the message says what is)', &
-    'the run directory or a file in it cannot be written', &
+    'the run directory or a file in it cannot be written (or, in Python, read)', &
     'a health check failed: the run went unstable (the message names the check and a remedy)', &
     'calibrate: no CR in [0, 1] reaches the target (the message gives the reachable range)', &
     'interrupted by Ctrl-C or SIGTERM; results so far written, --resume goes on']

@@ -37,15 +37,30 @@ def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
 
 
 def _print_summary(result) -> None:
-    print(f"pyslick: finished {result.name}")
-    print(f"  particles          {result.oil_particles} oil")
-    print(f"  steps              {result.steps}")
-    print(f"  end time           {result.time[-1]:.4f} s")
-    print(f"  diameter (SPH)     {result.diameter_final:.4f} m")
-    print(f"  diameter (Fay)     {result.fay_diameter_final:.4f} m")
-    print(f"  wall time          {result.wall_time:.3f} s")
-    print(f"  particle-steps/s   {result.particle_steps_per_second:.3e}")
-    print(f"  results in         {result.directory}")
+    """The lines slick_sph prints at the end of a run (fortran/slick_sph.f90), from the
+    run's summary.json."""
+    s = result.summary
+    fay_ratio = s["diameter_m"] / s["fay_diameter_m"]
+    print(f"pyslick: finished {s['case']}")
+    print(f"  particles          {s['oil_particles']} oil, {s['water_particles']} water and "
+          f"walls ({s['moving_particles']} moving)")
+    print(f"  steps              {s['steps']} of {_fortran_es(s['time_step_s'])} s")
+    print(f"  end time           {s['end_time_s']:10.4f} s")
+    print(f"  diameter (SPH)     {s['diameter_m']:10.4f} m ({fay_ratio:.3f} x Fay)")
+    print(f"  diameter (Fay)     {s['fay_diameter_m']:10.4f} m")
+    print(f"  extent             {s['extent_m']:10.4f} m")
+    print(f"  wall time          {s['wall_time_s']:10.3f} s")
+    print(f"  time loop          {s['loop_time_s']:10.3f} s")
+    print(f"  particle-steps/s   {_fortran_es(s['particle_steps_per_second'])}")
+    print(f"  results in         {Path(result.directory).resolve()}")
+    if s.get("warning"):
+        print(f"  warning            {s['warning']}")
+
+
+def _fortran_es(value: float) -> str:
+    """A number as Fortran's es10.3 writes it: ' 1.410E-04'."""
+    mantissa, exponent = f"{value:.3E}".split("E")
+    return f"{mantissa}E{int(exponent):+03d}".rjust(10)
 
 
 def command_run(args: argparse.Namespace) -> int:

@@ -125,9 +125,16 @@ class Case:
         for key, value in overrides.items():
             name = ALIASES.get(key, key)
             if name not in known:
+                import difflib
+
+                from .errors import STATUS_BAD_SYNTAX
+
+                near = difflib.get_close_matches(name, [*known, *ALIASES], n=1)
+                hint = f", did you mean {near[0]!r}?" if near else ""
                 raise CaseError(
-                    f"{self.label}: unknown case variable {key!r} in the overrides "
-                    f"(known: {', '.join(sorted(known))}, and the alias 'cr')")
+                    f"{self.label}: unknown case variable {key!r} in the overrides{hint} "
+                    f"(known: {', '.join(sorted(known))}, and the alias 'cr')",
+                    STATUS_BAD_SYNTAX)
             if not _plain_value(value):
                 # f90nml would drop None silently and write the others as something else.
                 raise CaseError(f"{self.label}: override {key}={value!r}: give a number, "

@@ -90,6 +90,13 @@ class Result:
             gravity=case["gravity"],
         )
 
+    def __repr__(self) -> str:
+        return (f"Result(name={self.name!r}, status={self.status!r}, "
+                f"t_end={self.time[-1]:.4g} s, D={self.diameter_final:.4f} m, "
+                f"extent={self.extent_final:.4f} m, particles={len(self.particles['x'])} "
+                f"({self.oil_particles} oil), steps={self.steps}, "
+                f"directory={str(self.directory)!r})")
+
     def plot(self, ax=None, path: str | os.PathLike[str] | None = None):
         """D(t) of this run against Fay's curve; see pyslick.plot.plot_diameter."""
         from .plot import plot_diameter

@@ -153,7 +153,18 @@ def _dask_submitter(address: str) -> Callable:
     def submit(jobs):
         from distributed import Client, as_completed as dask_completed
 
-        with Client(address, timeout="30s") as client:
+        from .errors import STATUS_USAGE, PyslickError
+
+        try:
+            _probe(address)
+            client = Client(address, timeout="10s")
+        except (OSError, TimeoutError) as error:
+            raise PyslickError(f"--scheduler {address}: no Dask scheduler answers there "
+                               f"({type(error).__name__}: {error}); start one with "
+                               "`dask scheduler` and `dask worker ADDRESS --nthreads 1`, or "
+                               "leave --scheduler out to run on this machine",
+                               STATUS_USAGE) from None
+        with client:
             futures = {client.submit(_run_one, *arguments, pure=False): cr
                        for cr, arguments in jobs}
             for future in dask_completed(futures):
@@ -161,6 +172,17 @@ def _dask_submitter(address: str) -> Callable:
                 yield futures[future]
 
     return submit
+
+
+def _probe(address: str) -> None:
+    """Fail at once, with OSError, when nothing listens at a tcp:// address (the Dask
+    client would retry for its whole timeout)."""
+    import socket
+    from urllib.parse import urlparse
+
+    parsed = urlparse(address if "://" in address else f"tcp://{address}")
+    if parsed.scheme == "tcp" and parsed.hostname and parsed.port:
+        socket.create_connection((parsed.hostname, parsed.port), timeout=3).close()
 
 
 def _progress_bar(total: int, enabled: bool, initial: int) -> Callable[[float | None], None]:

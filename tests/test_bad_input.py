@@ -12,8 +12,10 @@ from conftest import ROOT, run_executable, write_case
 BAD_CASES = [
     # (name, case text, exit status, words the message must contain)
     ("unknown_variable", "&scene particle_spacingg = 0.02 /", 4,
-     ["&scene", 'unknown variable "particle_spacingg"', "particle_spacing"]),
-    ("unknown_group", "&scenery tank_length = 20.0 /", 4, ["unknown group &scenery"]),
+     ["&scene", 'unknown variable "particle_spacingg"', 'did you mean "particle_spacing"?']),
+    ("unknown_variable_part", "&sph alpha = 0.1 /", 4, ['did you mean "av_alpha"?']),
+    ("unknown_group", "&scenery tank_length = 20.0 /", 4,
+     ["unknown group &scenery", 'did you mean "scene"?']),
     ("wrong_type_real", "&scene particle_spacing = abc /", 4,
      ["&scene", '"particle_spacing"', "abc", "a real number"]),
     ("wrong_type_integer", "&sph renormalise_every = 1.5 /", 4,
@@ -100,8 +102,21 @@ def test_usage_without_argument(executable, arguments):
 
 
 def test_unknown_override_names_the_variable(small_case):
-    with pytest.raises(pyslick.CaseError, match="unknown case variable 'crr'"):
+    # An unknown name is a syntax error, as in a file (status 4), with a suggestion.
+    with pytest.raises(pyslick.CaseError, match="unknown case variable 'crr'.*did you mean "
+                       "'cr'") as raised:
         pyslick.run(small_case, crr=0.5)
+    assert raised.value.status == 4
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "run", str(small_case),
+                                "--set", "time_stepp=1e-4"], capture_output=True, text=True)
+    assert completed.returncode == 4 and "did you mean 'time_step'" in completed.stderr
+
+
+def test_help_of_the_executable(executable):
+    completed = subprocess.run([str(executable), "--help"], capture_output=True, text=True)
+    assert completed.returncode == 0
+    assert completed.stdout.startswith("usage: slick_sph [--resume] CASE.nml")
+    assert "README.md" in completed.stdout
 
 
 def test_bad_override_value_is_checked_by_the_solver(small_case):

@@ -112,7 +112,7 @@ def test_snapshots_for_paraview(executable, small_case, tmp_path):
     assert lines[0] == "# vtk DataFile Version 3.0" and "POINTS 100 double" in lines
 
 
-def test_divergence_is_reported_without_complete_looking_output(executable, tmp_path):
+def test_divergence_is_reported_and_keeps_what_it_computed(executable, tmp_path):
     from conftest import write_case
     case = write_case(tmp_path, """
 &scene particle_spacing = 0.1 /
@@ -127,7 +127,10 @@ def test_divergence_is_reported_without_complete_looking_output(executable, tmp_
     assert "reduce time_step" in completed.stderr
     assert "exceeds the stability limit" in completed.stdout
     leftovers = sorted(p.name for p in (tmp_path / "runs" / "diverge").iterdir())
-    assert leftovers == []
+    assert [name for name in leftovers if not name.startswith("snapshot_")] == [
+        "case.nml", "particles.csv", "profile.csv", "series.csv", "summary.json"]
+    assert json.loads((tmp_path / "runs" / "diverge" / "summary.json").read_text())[
+        "status"] == "unstable"
     with pytest.raises(pyslick.SimulationError):
         pyslick.run(case, quiet=True, output_root=str(tmp_path / "py"))
 
@@ -234,3 +237,22 @@ def test_a_front_reaching_a_side_wall_is_reported(executable, tmp_path):
     assert run_executable(executable, wide, tmp_path).returncode == 0
     assert json.loads((tmp_path / "runs" / "wide" / "summary.json").read_text())[
         "wall_reached_s"] == -1.0
+
+
+def test_executable_and_python_print_the_same_summary(executable, small_case, tmp_path):
+    completed = run_executable(executable, small_case, tmp_path)
+    assert completed.returncode == 0
+    python = subprocess.run([sys.executable, "-m", "pyslick", "run", str(small_case), "--quiet"],
+                            cwd=tmp_path, capture_output=True, text=True)
+    assert python.returncode == 0, python.stderr
+
+    def lines(text, program):
+        body = text[text.index(f"{program}: finished"):].splitlines()
+        # The times differ from run to run; everything else must not.
+        return [line.replace(program, "PROGRAM") for line in body
+                if not line.lstrip().startswith(("wall time", "time loop", "particle-steps"))]
+
+    assert lines(completed.stdout, "slick_sph") == lines(python.stdout, "pyslick")
+    # The results' directory is named in full, wherever the command ran.
+    assert f"results in         {tmp_path / 'runs' / 'small'}" in completed.stdout
+    assert "x Fay)" in completed.stdout and "water and walls" in completed.stdout

@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import pyslick
@@ -169,8 +170,24 @@ def test_health_checks_stop_with_a_diagnosis(executable, small_case, tmp_path, e
     assert re.match(r"slick_sph: error: .*sick\.nml: unstable at step \d+ \(t = .* s\)", message)
     for word in words:
         assert word in message, message
-    assert not (tmp_path / "runs" / "sick" / "summary.json").exists()
-    assert not list((tmp_path / "runs" / "sick").glob("*.part"))
+    # What it computed is kept, marked unstable, with the diagnosis.
+    directory = tmp_path / "runs" / "sick"
+    summary = json.loads((directory / "summary.json").read_text())
+    assert summary["status"] == "unstable" and summary["diagnosis"] in message
+    step = int(re.search(r"unstable at step (\d+)", message).group(1))
+    assert summary["steps"] == step
+    series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert series[-1, 0] < step * summary["time_step_s"] * (1 - 1e-9)  # to the last good step
+    assert len(np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)) == 100
+    assert (directory / f"snapshot_{step:07d}.vtk").is_file()
+    assert not list(directory.glob("*.part"))
+    # Sweeps do not take it for a finished run, and Python raises with the same words.
+    from pyslick.sweep import is_finished
+
+    assert not is_finished(pyslick.Case.load(case), directory)
+    with pytest.raises(pyslick.SimulationError, match="unstable at step"):
+        pyslick.run(case, quiet=True, output_root=str(tmp_path / "py"))
+    assert pyslick.load_result(tmp_path / "py" / "sick").status == "unstable"
 
 
 def test_time_step_zero_chooses_the_cfl_limit(small_case):

@@ -66,7 +66,9 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
         # Densities stay within the health limit the run enforces (50 % of rho0).
         assert np.all(np.abs(particles[:, 4] / 850.0 - 1.0) <= 0.5)
     else:
-        # A documented failure: which step, which check, what to change; no result files.
+        # A documented failure: which step, which check, what to change; what it had
+        # computed is kept, marked unstable.
         assert re.search(r"unstable at step \d+ \(t = ", completed.stderr), completed.stderr
         assert "; " in completed.stderr.splitlines()[-1]
-        assert not (tmp_path / "runs" / "stress" / "summary.json").exists()
+        summary = (tmp_path / "runs" / "stress" / "summary.json").read_text()
+        assert '"status": "unstable"' in summary

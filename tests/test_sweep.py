@@ -100,3 +100,19 @@ def test_command_line_sweep(small_case, tmp_path):
     bad = subprocess.run([sys.executable, "-m", "pyslick", "sweep", str(small_case), "--cr",
                           "1.5"], capture_output=True, text=True)
     assert bad.returncode == 2 and "must lie in [0, 1]" in bad.stderr
+
+
+def test_a_missing_dask_scheduler_is_one_line(small_case, tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    start = time.perf_counter()
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "sweep", str(small_case),
+                                "--cr", "0.5", "--quiet", "--scheduler", "tcp://127.0.0.1:9"],
+                               cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert completed.returncode == 2
+    assert "Traceback" not in completed.stderr
+    lines = completed.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no Dask scheduler answers" in lines[0]
+    assert time.perf_counter() - start < 20
