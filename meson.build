@@ -51,6 +51,7 @@ solver_sources = generated + files(
   'fortran/slick_profile.f90',
   'fortran/slick_scene.f90',
   'fortran/slick_files.f90',
+  'fortran/slick_files.c',
   'fortran/slick_signals.f90',
   'fortran/slick_signals.c',
   'fortran/slick_output.f90',

@@ -6,7 +6,7 @@ module slick_files
   use slick_kinds, only: message_length
   implicit none
   private
-  public :: make_directories, replace_file, remove_file, absolute_path
+  public :: make_directories, replace_file, remove_file, remove_matching, absolute_path
 
   interface
     integer(c_int) function c_mkdir(path, mode) bind(c, name='mkdir')
@@ -22,6 +22,10 @@ module slick_files
       import :: c_int, c_char
       character(kind=c_char), intent(in) :: path(*)
     end function c_remove
+    integer(c_int) function c_remove_matching(pattern) bind(c, name='slick_remove_matching')
+      import :: c_int, c_char
+      character(kind=c_char), intent(in) :: pattern(*)
+    end function c_remove_matching
     type(c_ptr) function c_getcwd(buffer, size) bind(c, name='getcwd')
       import :: c_ptr, c_char, c_size_t
       character(kind=c_char), intent(out) :: buffer(*)
@@ -59,6 +63,13 @@ contains
     integer(c_int) :: ignored
     ignored = c_remove(trim(path)//c_null_char)
   end subroutine remove_file
+
+  !> Remove every file matching the shell pattern `pattern` (slick_files.c).
+  subroutine remove_matching(pattern)
+    character(len=*), intent(in) :: pattern
+    integer(c_int) :: ignored
+    ignored = c_remove_matching(trim(pattern)//c_null_char)
+  end subroutine remove_matching
 
   !> `path` made absolute: a relative path is taken from the working directory.
   function absolute_path(path) result(absolute)

@@ -17,7 +17,7 @@ module slick_simulation
   use slick_integrator, only: solver_state, start_solver, advance, integrator_id
   use slick_output, only: write_series, write_particles, write_snapshot, write_summary, &
                           summary_entry, partial_suffix
-  use slick_files, only: make_directories, replace_file, remove_file
+  use slick_files, only: make_directories, replace_file, remove_file, remove_matching
   use slick_kernels, only: kernel_support_factor
   use slick_boundary, only: distance_to_plane
   use slick_health, only: health_limits, health_record, check_health
@@ -67,10 +67,13 @@ module slick_simulation
   character(len=*), parameter :: profile_names(3) = [character(len=16) :: 'time_s', 'x_m', &
     'thickness_m']
 
-  !> The files a finished run leaves; removed at the start so no stale set survives.
-  character(len=*), parameter :: output_files(5) = &
+  !> The files a run leaves, and those pyslick draws from them; removed at the start of a
+  !> fresh run so that no stale file survives (a resumed run keeps them until its own
+  !> replace them).
+  character(len=*), parameter :: output_files(11) = &
     [character(len=16) :: 'summary.json', 'series.csv', 'particles.csv', 'case.nml', &
-     'profile.csv']
+     'profile.csv', 'checkpoint.bin', 'snapshot_*.vtk', 'diameter.png', 'handoff.png', &
+     'figure6.png', 'figure6.pdf']
 
 contains
 
@@ -126,7 +129,7 @@ contains
     ! until its own replace them.
     if (.not. resume) then
       do k = 1, size(output_files)
-        call remove_file(trim(record%directory)//'/'//trim(output_files(k)))
+        call remove_matching(trim(record%directory)//'/'//trim(output_files(k)))
       end do
     end if
     call write_case(case, trim(record%directory)//'/case.nml'//partial_suffix, status, message)

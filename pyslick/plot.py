@@ -23,23 +23,47 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
 
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
-    for result in results:
+    # CR moves D by centimetres: line styles keep overlapping curves apart.
+    styles = ["-", "--", "-.", ":"]
+    for k, result in enumerate(results):
         restitution = result.summary.get("restitution")
         gravity = result.summary.get("gravity_model", "?")
         label = f"SPH, CR = {restitution:.2f}, {gravity} g" if restitution is not None \
             else f"SPH, {result.name}"
-        ax.plot(result.time, result.diameter, label=label)
+        ax.plot(result.time, result.diameter, ls=styles[k % len(styles)], lw=1.6 - 0.25 * (k % 4),
+                label=f"{label}: D(t_f) = {result.diameter_final:.3f} m")
     reference = results[0]
     t = np.linspace(0.0, reference.time[-1], 200)
-    ax.plot(t, reference.fay_diameter(t), "k--", label="Fay, Eq. 8")
+    ax.plot(t, reference.fay_diameter(t), "k--",
+            label=f"Fay, Eq. 8: {reference.fay_diameter_final:.3f} m")
+    from . import paper
+
+    # The paper's quoted values at its t_f, for comparison (never used as results).
+    ax.plot([reference.time[-1]], [paper.TABLE2[0.92][0]], "o", color="C3", ms=5,
+            label=f"paper: SPH, CR = 0.92, {paper.TABLE2[0.92][0]:.3f} m")
+    ax.plot([reference.time[-1]], [paper.TABLE2[0.92][1]], "s", mfc="none", color="k", ms=6,
+            label=f"paper: Fay, {paper.TABLE2[0.92][1]:.4f} m")
+    if len(results) > 1:
+        # The curves part by centimetres only: their differences from the first, in cm.
+        inset = ax.inset_axes([0.62, 0.12, 0.34, 0.3])
+        first = results[0]
+        for k, result in enumerate(results):
+            inset.plot(result.time, 100 * (result.diameter
+                                           - np.interp(result.time, first.time, first.diameter)),
+                       ls=styles[k % len(styles)], lw=1.2)
+        inset.tick_params(labelsize=6)
+        inset.set_title(f"D - D(CR = {first.summary.get('restitution', 0):.2f}) (cm)", fontsize=7)
     ax.axvline(reference.time[-1], color="0.6", lw=0.8, ls=":")
     ax.annotate("end of phase $t_f$", (reference.time[-1], ax.get_ylim()[0]),
                 xytext=(-4, 6), textcoords="offset points", ha="right", fontsize=8, color="0.4")
+    ax.annotate("Fay's law is for a release from a point (D = 0 at t = 0);\n"
+                "the column starts 1 m wide", (0.02, 0.97), xycoords="axes fraction",
+                va="top", fontsize=7, color="0.35")
     ax.set_title("Oil slick diameter in the gravity-inertial phase")
     ax.set_xlabel("time $t$ (s)")
     ax.set_ylabel("slick diameter $D$ (m)")
     ax.grid(True, lw=0.4, alpha=0.5)
-    ax.legend()
+    ax.legend(fontsize=7, loc="center left")
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         ax.figure.savefig(path, dpi=150)

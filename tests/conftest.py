@@ -33,6 +33,13 @@ SMALL_CASE = """
 """
 
 
+@pytest.fixture(autouse=True)
+def _work_in_tmp(tmp_path, monkeypatch):
+    """Every test runs in its own temporary directory, so that run directories (runs/
+    relative to the working directory) never land in the repository."""
+    monkeypatch.chdir(tmp_path)
+
+
 @pytest.fixture(scope="session")
 def api():
     from pyslick import _slick

@@ -256,3 +256,17 @@ def test_executable_and_python_print_the_same_summary(executable, small_case, tm
     # The results' directory is named in full, wherever the command ran.
     assert f"results in         {tmp_path / 'runs' / 'small'}" in completed.stdout
     assert "x Fay)" in completed.stdout and "water and walls" in completed.stdout
+
+
+def test_a_fresh_run_leaves_no_stale_file(executable, small_case, tmp_path):
+    directory = tmp_path / "runs" / "small"
+    directory.mkdir(parents=True)
+    stale = ["figure6.png", "figure6.pdf", "diameter.png", "handoff.png", "checkpoint.bin",
+             "snapshot_0000100.vtk", "profile.csv"]
+    for name in stale + ["notes.txt"]:
+        (directory / name).write_text("old")
+    assert run_executable(executable, small_case, tmp_path).returncode == 0
+    names = {p.name for p in directory.iterdir()}
+    assert not names & (set(stale) - {"profile.csv"})
+    assert (directory / "profile.csv").read_text() != "old"
+    assert "notes.txt" in names           # not the solver's: kept
