@@ -1,4 +1,11 @@
-"""Command line: ``python -m pyslick {run,plot,check} ...`` (``--help`` for each)."""
+"""pyslick's command line.
+
+Commands: run (one case), plot (D(t) of stored runs), sweep (one case over several CR
+values), paper (the paper's tables and figures, with the floating slick), calibrate (the
+CR matching a target), handoff (Fay's later regimes after a run), validate (the floating
+slick's studies), oils (the oil presets), check (a case file without running it).
+`python -m pyslick COMMAND --help` tells each one's arguments.
+"""
 
 from __future__ import annotations
 
@@ -192,11 +199,12 @@ def command_oils(args: argparse.Namespace) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
-    top = argparse.ArgumentParser(prog="python -m pyslick", description=__doc__)
+    top = argparse.ArgumentParser(prog="python -m pyslick", description=__doc__,
+                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = top.add_subparsers(dest="command", required=True)
 
     run = commands.add_parser("run", help="run a case file and write its run directory")
-    run.add_argument("case", help="namelist case file, e.g. cases/cr092.nml")
+    run.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
     run.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                      help="override a case variable (repeatable), e.g. --set cr=0.9")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -213,7 +221,7 @@ def parser() -> argparse.ArgumentParser:
     plot.set_defaults(handler=command_plot)
 
     def parallel(command: argparse.ArgumentParser) -> None:
-        command.add_argument("--output-root", default="runs", help="default: runs")
+        command.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
         command.add_argument("--workers", type=int, help="local processes (default: cores)")
         command.add_argument("--scheduler", metavar="ADDRESS",
                              help="run on an existing Dask cluster, e.g. tcp://127.0.0.1:8786")
@@ -221,29 +229,32 @@ def parser() -> argparse.ArgumentParser:
 
     sweep = commands.add_parser("sweep", help="run a case over several CR values; write "
                                 "Table 2, Table 3 and Figure 6")
-    sweep.add_argument("case")
+    sweep.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
     sweep.add_argument("--cr", type=float, nargs="+", help="default: 0.70 0.80 0.90 0.92")
     sweep.add_argument("--name", help="sweep directory name (default: sweep-CASE)")
-    sweep.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    sweep.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                       help="override a case variable (repeatable), e.g. --set gravity_model=reduced")
     parallel(sweep)
     sweep.set_defaults(handler=command_sweep)
 
     paper = commands.add_parser("paper", help="the paper's results: the CR sweep on the "
                                 "rigid plane under full and reduced gravity, the floating "
                                 "slick beside them, every table and figure")
-    paper.add_argument("case", nargs="?", default="cases/cr092.nml")
+    paper.add_argument("case", nargs="?", default="cases/cr092.nml",
+                       help="the rigid-plane case (default: cases/cr092.nml)")
     parallel(paper)
     paper.set_defaults(handler=command_paper)
 
     calibrate = commands.add_parser("calibrate", help="find the CR for which D_SPH(t_f) "
                                     "matches Fay (or --target)")
-    calibrate.add_argument("case")
+    calibrate.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
     calibrate.add_argument("--target", type=float, metavar="METRES",
                            help="diameter to match instead of Fay's")
     calibrate.add_argument("--tolerance", type=float, default=0.005,
                            help="relative, default 0.005 (0.5 %%)")
-    calibrate.add_argument("--output-root", default="runs")
-    calibrate.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    calibrate.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
+    calibrate.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                           help="override a case variable (repeatable), e.g. --set gravity_model=reduced")
     calibrate.set_defaults(handler=command_calibrate)
 
     handoff = commands.add_parser("handoff", help="continue a finished run with Fay's "
@@ -259,7 +270,7 @@ def parser() -> argparse.ArgumentParser:
                                    "convergence and conservation: runs its studies "
                                    "(hours; finished runs are reused) and writes "
                                    "docs/validation.md")
-    validate.add_argument("--output-root", default="runs", help="default: runs")
+    validate.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
     validate.add_argument("--workers", type=int, default=2,
                           help="runs at once, one thread each (default 2)")
     validate.set_defaults(handler=command_validate)
@@ -268,7 +279,7 @@ def parser() -> argparse.ArgumentParser:
     oils.set_defaults(handler=command_oils)
 
     check = commands.add_parser("check", help="read and check a case file without running")
-    check.add_argument("case")
+    check.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
     check.set_defaults(handler=command_check)
     return top
 

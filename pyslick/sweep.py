@@ -113,6 +113,8 @@ def sweep(case: Case | str | os.PathLike[str],
         else:
             pending.append((restitution, one))
 
+    if pending and scheduler:
+        _probe(scheduler)
     bar = _progress_bar(len(restitutions), progress, initial=len(reused))
     try:
         if pending:
@@ -153,17 +155,10 @@ def _dask_submitter(address: str) -> Callable:
     def submit(jobs):
         from distributed import Client, as_completed as dask_completed
 
-        from .errors import STATUS_USAGE, PyslickError
-
         try:
-            _probe(address)
             client = Client(address, timeout="10s")
         except (OSError, TimeoutError) as error:
-            raise PyslickError(f"--scheduler {address}: no Dask scheduler answers there "
-                               f"({type(error).__name__}: {error}); start one with "
-                               "`dask scheduler` and `dask worker ADDRESS --nthreads 1`, or "
-                               "leave --scheduler out to run on this machine",
-                               STATUS_USAGE) from None
+            raise _no_scheduler(address, error) from None
         with client:
             futures = {client.submit(_run_one, *arguments, pure=False): cr
                        for cr, arguments in jobs}
@@ -175,14 +170,26 @@ def _dask_submitter(address: str) -> Callable:
 
 
 def _probe(address: str) -> None:
-    """Fail at once, with OSError, when nothing listens at a tcp:// address (the Dask
-    client would retry for its whole timeout)."""
+    """Fail at once when nothing listens at a tcp:// address (the Dask client would retry
+    for its whole timeout): before any progress bar."""
     import socket
     from urllib.parse import urlparse
 
     parsed = urlparse(address if "://" in address else f"tcp://{address}")
     if parsed.scheme == "tcp" and parsed.hostname and parsed.port:
-        socket.create_connection((parsed.hostname, parsed.port), timeout=3).close()
+        try:
+            socket.create_connection((parsed.hostname, parsed.port), timeout=3).close()
+        except OSError as error:
+            raise _no_scheduler(address, error) from None
+
+
+def _no_scheduler(address: str, error: Exception):
+    from .errors import STATUS_USAGE, PyslickError
+
+    return PyslickError(f"--scheduler {address}: no Dask scheduler answers there "
+                        f"({type(error).__name__}: {error}); start one with `dask scheduler` "
+                        "and `dask worker ADDRESS --nthreads 1`, or leave --scheduler out to "
+                        "run on this machine", STATUS_USAGE)
 
 
 def _progress_bar(total: int, enabled: bool, initial: int) -> Callable[[float | None], None]:

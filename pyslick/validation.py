@@ -67,8 +67,14 @@ STUDIES: dict[str, list[Run]] = {
         Run("oil750-dx0.04", {**COARSE, "oil_density": 750.0}),
         Run("column0.5", {"column_width": 0.5, "column_height": 0.5, "water_depth": 1.5}),
     ],
-    "symmetry plane": [Run("dx0.04", COARSE),
-                       Run("full-domain-dx0.04", {**COARSE, "symmetry": False}, end_factor=5.0)],
+    # An even number of columns (24 at dx = 1/24 m), so that the half's lattice is the
+    # whole's right half particle for particle.
+    "symmetry plane": [Run("half-dx1_24", {"particle_spacing": 1 / 24}, end_factor=5.0),
+                       Run("whole-dx1_24", {"particle_spacing": 1 / 24, "symmetry": False},
+                           end_factor=5.0)],
+    # Past the window: a 40 m tank to 30 t_f, to see where Fay's regime begins.
+    "late times": [Run("late-dx0.04", {**COARSE, "tank_length": 40.0, "column_centre": 20.0,
+                                       "spread_centre": 20.0}, end_factor=30.0)],
 }
 
 def runs() -> list[Run]:
@@ -77,9 +83,9 @@ def runs() -> list[Run]:
     for study in STUDIES.values():
         for run in study:
             seen.setdefault(run.name, run)
-    order = ["floating", "dx0.08", "dx0.04", "depth1.5-dx0.04", "depth4.5-dx0.04",
-             "column0.5", "oil750-dx0.04", "oil900-dx0.04", "full-domain-dx0.04",
-             "dt2-dx0.04", "dt4-dx0.04"]
+    order = ["late-dx0.04", "floating", "dx0.08", "dx0.04", "depth1.5-dx0.04",
+             "depth4.5-dx0.04", "column0.5", "oil750-dx0.04", "oil900-dx0.04",
+             "half-dx1_24", "whole-dx1_24", "dt2-dx0.04", "dt4-dx0.04"]
     return sorted(seen.values(), key=lambda r: order.index(r.name) if r.name in order else 99)
 
 
@@ -328,10 +334,39 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
                   ""]
         _plot_profile(main, spill, froude, figures / "validation_profile.png")
 
+    lines += _late(results)
     lines += _convergence(results)
     lines += _others(results)
     lines += _conservation(results)
     return lines
+
+
+def _late(results: dict[str, Result]) -> list[str]:
+    """Where Fay's regime begins: the late run's local exponents and front."""
+    if "late-dx0.04" not in results:
+        return []
+    r = results["late-dx0.04"]
+    spill = spill_of(r)
+    end = r.time[-1] / spill.t_f
+    windows = [(1, 2), (2, 4), (4, 8), (8, 16), (16, 30)]
+    lines = ["## Late times", "",
+             f"The floating slick at dx = 0.04 m in a 40 m tank to {end:.0f} t_f "
+             f"(`late-dx0.04`; its oil reached a side wall at "
+             f"{r.summary['wall_reached_s']:.2f} s)." if r.summary["wall_reached_s"] > 0 else
+             f"The floating slick at dx = 0.04 m in a 40 m tank to {end:.0f} t_f "
+             "(`late-dx0.04`; no front reached a wall).", "",
+             "| window (t_f) | exponent (extent) | k1 (extent) | front speed u_N (m/s) | Fr |",
+             "|---|---|---|---|---|"]
+    for window in windows:
+        if window[1] > end * 1.0001:
+            continue
+        f = fit(r, window)
+        near = fronts(r, window)
+        speed = np.mean([x.speed for x in near]) if near else float("nan")
+        froude = np.mean([x.froude for x in near]) if near else float("nan")
+        lines.append(f"| {window[0]}-{window[1]} | {f.exponent_extent:.3f} | "
+                     f"{f.k1_extent:.3f} | {speed:.3f} | {froude:.3f} |")
+    return lines + [""]
 
 
 def _convergence(results: dict[str, Result]) -> list[str]:
@@ -372,20 +407,19 @@ def _convergence(results: dict[str, Result]) -> list[str]:
         lines.append(f"| {name} | {r.summary['case_values']['water_depth']:g} | "
                      f"{value_at(r, 8):.3f} | {value_at(r, 8, 'diameter'):.3f} | "
                      f"{fit(r).k1_extent:.3f} |")
-    if "full-domain-dx0.04" in results:
-        half, whole = results["dx0.04"], results["full-domain-dx0.04"]
+    if "whole-dx1_24" in results:
+        half, whole = results["half-dx1_24"], results["whole-dx1_24"]
         end = min(half.time[-1], whole.time[-1])
         t = np.linspace(0, end, 200)
         gap = np.abs(np.interp(t, half.time, half.extent) - np.interp(t, whole.time, whole.extent))
-        lines += ["", "Symmetry plane: the half domain against the whole (dx = 0.04 m, to 5 t_f; "
-                  "the half has 13 of the 25 columns of oil, 4 % more oil than the whole's "
-                  "half): "
+        lines += ["", "Symmetry plane: the half domain against the whole (dx = 1/24 m, 24 "
+                  "columns of oil, to 5 t_f): "
                   f"the extents differ by at most {gap.max():.3f} m "
                   f"({100 * gap.max() / value_at(whole, 5):.1f} % of the extent at 5 t_f); "
                   f"D at 5 t_f {value_at(half, 5, 'diameter'):.3f} against "
                   f"{value_at(whole, 5, 'diameter'):.3f} m; loop times "
-                  f"{half.summary['loop_time_s']:.0f} s (to 8 t_f) and "
-                  f"{whole.summary['loop_time_s']:.0f} s (to 5 t_f)."]
+                  f"{half.summary['loop_time_s']:.0f} s and "
+                  f"{whole.summary['loop_time_s']:.0f} s."]
     return lines + [""]
 
 
@@ -450,6 +484,7 @@ def _plot_spread(results, spill, path):
     axis.axvspan(*FIT_WINDOW, color="0.93")
     axis.set_xscale("log")
     axis.set_yscale("log")
+    axis.set_xlim(0.1, 8.5)
     axis.set_xlabel("t / t_f")
     axis.set_ylabel("slick width (m)")
     axis.legend(fontsize=7)

@@ -157,3 +157,20 @@ def test_readme_status_table_is_the_solvers():
         if len(cells) == 3 and cells[0].isdigit():
             rows[int(cells[0])] = cells[1].replace("`", "")
     assert rows == {code: meaning for code, meaning in STATUSES.values()}
+
+
+def test_every_command_and_argument_has_help():
+    import argparse
+
+    from pyslick.__main__ import parser
+
+    top = parser()
+    assert "``" not in top.description
+    commands = next(a for a in top._actions if isinstance(a, argparse._SubParsersAction))
+    for name in commands.choices:
+        assert name in top.description, name
+    for name, command in commands.choices.items():
+        for action in command._actions:
+            if action.dest == "help":
+                continue
+            assert action.help, f"python -m pyslick {name}: {action.dest} has no help"

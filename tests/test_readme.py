@@ -1,0 +1,91 @@
+"""Every example of the README runs as written and exits as the README says.
+
+Each fenced block after the two set-up commands runs in a fresh directory holding a copy
+of cases/ and the build: a shell block line by line (a line's comment says "(exit N)"
+when it exits with N; "(long)" marks the validation, which takes hours and runs only with
+PYSLICK_README_LONG=1), a Python block as one script.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+
+README = ROOT / "README.md"
+FENCE = re.compile(r"^```(\w+)\n(.*?)^```", re.M | re.S)
+
+
+def blocks() -> list[tuple[int, str, str]]:
+    """(line of the block, language, text) of every example block but the set-up two."""
+    text = README.read_text()
+    found = []
+    for match in FENCE.finditer(text):
+        line = text.count("\n", 0, match.start()) + 1
+        found.append((line, match.group(1), match.group(2)))
+    setup = {"bash scripts/main.sh", "bash scripts/test.sh"}
+    return [b for b in found if b[2].strip() not in setup]
+
+
+def commands(block: str) -> list[tuple[str, int, bool]]:
+    """(command, expected exit status, long) of each line of a shell block; a line whose
+    comment continues the one above adds nothing."""
+    out = []
+    for line in block.splitlines():
+        command, _, comment = line.partition("#")
+        if not command.strip():
+            continue
+        status = re.search(r"\(exit (\d+)\)", comment)
+        out.append((command.strip(), int(status.group(1)) if status else 0, "(long)" in comment))
+    return out
+
+
+def fresh_directory(tmp_path: Path) -> Path:
+    work = tmp_path / "readme"
+    work.mkdir()
+    shutil.copytree(ROOT / "cases", work / "cases")
+    (work / "build").symlink_to(ROOT / "build", target_is_directory=True)
+    return work
+
+
+def environment() -> dict[str, str]:
+    # `python` is the environment's interpreter, as after `source .../bin/activate`.
+    return {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}",
+            "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "2")}
+
+
+def test_the_readme_has_its_examples():
+    languages = [language for _, language, _ in blocks()]
+    assert languages.count("python") == 1 and languages.count("sh") >= 3
+
+
+@pytest.mark.readme
+@pytest.mark.parametrize("line,language,text", blocks(), ids=[f"line{b[0]}" for b in blocks()])
+def test_readme_block_runs_as_written(tmp_path, line, language, text):
+    work = fresh_directory(tmp_path)
+    if language == "python":
+        script = work / "example.py"
+        script.write_text(text)
+        completed = subprocess.run([sys.executable, str(script)], cwd=work, env=environment(),
+                                   capture_output=True, text=True, timeout=1800)
+        assert completed.returncode == 0, completed.stderr[-2000:]
+        return
+    for command, status, long in commands(text):
+        if long and not os.environ.get("PYSLICK_README_LONG"):
+            continue
+        completed = subprocess.run(command, shell=True, cwd=work, env=environment(),
+                                   capture_output=True, text=True, timeout=1800)
+        assert completed.returncode == status, (
+            f"README line {line}: `{command}` exited {completed.returncode}, not {status}:\n"
+            + completed.stderr[-2000:])
+        if status:
+            # A failure is one line naming what went wrong, never a traceback.
+            assert "Traceback" not in completed.stderr
+            assert completed.stderr.strip().startswith("pyslick: error: ")
