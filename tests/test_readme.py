@@ -89,3 +89,16 @@ def test_readme_block_runs_as_written(tmp_path, line, language, text):
             # A failure is one line naming what went wrong, never a traceback.
             assert "Traceback" not in completed.stderr
             assert completed.stderr.strip().startswith("pyslick: error: ")
+
+
+def test_the_readme_case_table_lists_every_variable_of_its_group():
+    # The README's table is written by hand; the solver's table (slick_case.fypp) is the
+    # source. Each group's row names exactly that group's variables.
+    from pyslick.case import case_variables
+
+    rows = re.findall(r"^\| `&(\w+)` \| (.*) \|$", README.read_text(), re.M)
+    listed = {group: set(re.findall(r"(?:^|, )`(\w+)`", text)) for group, text in rows}
+    solver: dict[str, set[str]] = {}
+    for name, group in case_variables().items():
+        solver.setdefault(group, set()).add(name)
+    assert listed == solver
