@@ -17,7 +17,8 @@ module slick_simulation
   use slick_integrator, only: solver_state, start_solver, advance, integrator_id
   use slick_output, only: write_series, write_particles, write_snapshot, write_summary, &
                           summary_entry, partial_suffix
-  use slick_files, only: make_directories, replace_file, remove_file, remove_matching
+  use slick_files, only: make_directories, replace_file, remove_file, remove_matching, &
+                         absolute_path
   use slick_kernels, only: kernel_support_factor
   use slick_boundary, only: distance_to_plane
   use slick_health, only: health_limits, health_record, check_health
@@ -48,7 +49,11 @@ module slick_simulation
     integer :: resumed_from_step = 0         !< the checkpoint's step, 0 for a fresh run
     integer :: interrupted_by = 0            !< the signal that stopped the run, or 0
     character(len=message_length) :: warning = ''
-    !> Why a health check stopped the run ('' when none did).
+    !> What stopped the run before its end: status_unstable (a health check) or
+    !> status_output_failed (a snapshot or checkpoint that could not be written); 0 when
+    !> nothing did.
+    integer :: stopped_by = status_ok
+    !> Why it stopped ('' when nothing stopped it).
     character(len=message_length) :: diagnosis = ''
     !> When the oil first came within a kernel support of a side wall, s (-1: never).
     real(dp) :: wall_reached = -1.0_dp
@@ -206,23 +211,25 @@ contains
       if (record%interrupted_by /= 0) exit
     end do
     call release_signals()
-    ! A run a health check stopped keeps what it computed: the series to the last good
-    ! step, the state at the failure (particles.csv and a VTK snapshot), and a summary
-    ! marked "unstable" with the diagnosis; it then returns the check's status.
-    if (status == status_unstable) then
-      if (record%wall_reached >= 0.0_dp) then
+    ! A run stopped by a health check or by a file it could not write keeps what it
+    ! computed: the series to the last good step, the state where it stopped
+    ! (particles.csv, and for a health check a VTK snapshot), and a summary marked
+    ! "unstable" or "failed" with the diagnosis; it then returns that status.
+    if (status /= status_ok) then
+      record%stopped_by = status
+      record%diagnosis = message
+      if (status == status_unstable .and. record%wall_reached >= 0.0_dp) &
         write (record%diagnosis, '(a,f0.3,a)') trim(message)//' (the oil had reached a '// &
           'side wall at t = ', record%wall_reached, ' s: the tank is too short for this '// &
           'end_time; lengthen tank_length)'
-      else
-        record%diagnosis = message
-      end if
       status = status_ok
-      call snapshot()
-    end if
-    if (status /= status_ok) then
-      call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
-      return
+      if (record%stopped_by == status_unstable) then
+        call snapshot()
+        if (status /= status_ok) then
+          record%diagnosis = trim(record%diagnosis)//'; and '//message
+          status = status_ok
+        end if
+      end if
     end if
     if (record%interrupted_by /= 0) then
       ! The checkpoint first, with the series as an uninterrupted run has it; then the
@@ -268,20 +275,24 @@ contains
                   'run writing the same run directory?)'
       end if
     end if
-    if (status /= status_ok) return
+    if (status /= status_ok) then
+      call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
+      return
+    end if
     call system_clock(clock_now)
     record%wall_time = real(clock_now - clock_start, dp) / real(clock_rate, dp)
     call write_summary(trim(record%directory)//'/summary.json', summary_of(case, record), &
                        status, message)
-    if (status == status_ok .and. len_trim(record%diagnosis) > 0) then
-      status = status_unstable
-      message = record%diagnosis
+    if (status == status_ok .and. record%stopped_by /= status_ok) then
+      status = record%stopped_by
+      message = trim(record%diagnosis)//'; the results to that step are in '// &
+                absolute_path(record%directory)
     else if (status == status_ok .and. record%interrupted_by /= 0) then
       status = status_interrupted
       write (message, '(a,i0,a,es10.3,a)') trim(case%path)//': interrupted by '// &
         signal_name(record%interrupted_by)//' at step ', state%step, ' (t = ', &
         state%step * state%time_step, ' s); the results so far are in '// &
-        trim(record%directory)//', and the run goes on from there with --resume'
+        absolute_path(record%directory)//', and the run goes on from there with --resume'
     end if
 
   contains
@@ -472,8 +483,10 @@ contains
     !$ threads = omp_get_max_threads()
     entries(1) = text_entry('case', case%path)
     entries(2) = text_entry('run_name', case%output%run_name)
-    if (len_trim(record%diagnosis) > 0) then
+    if (record%stopped_by == status_unstable) then
       entries(3) = text_entry('status', 'unstable')
+    else if (record%stopped_by /= status_ok) then
+      entries(3) = text_entry('status', 'failed')
     else
       entries(3) = text_entry('status', merge('interrupted', 'completed  ', &
                                               record%interrupted_by /= 0))

@@ -190,6 +190,37 @@ def test_health_checks_stop_with_a_diagnosis(executable, small_case, tmp_path, e
     assert pyslick.load_result(tmp_path / "py" / "sick").status == "unstable"
 
 
+@pytest.mark.parametrize("blocked", ["snapshot_0000040.vtk", "checkpoint.bin"])
+def test_a_file_that_cannot_be_written_mid_run_keeps_the_rest(executable, small_case,
+                                                               tmp_path, blocked):
+    # A directory in the way of the temporary file makes that one write fail at step 40.
+    case = write_case(tmp_path, small_case.read_text() + "\n&output snapshot_every = 20, "
+                      "checkpoint_every = 40 /\n", "blocked.nml")
+    directory = tmp_path / "runs" / "blocked"
+    (directory / f"{blocked}.part" / "in_the_way").mkdir(parents=True)
+    completed = run_executable(executable, case, tmp_path)
+    assert completed.returncode == 6, completed.stdout + completed.stderr
+    message = completed.stderr.strip()
+    assert re.fullmatch(rf"slick_sph: error: runs/blocked/{re.escape(blocked)}: cannot write: "
+                        rf".*; the results to that step are in {re.escape(str(directory))}",
+                        message), message
+    summary = json.loads((directory / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["steps"] == 40
+    assert summary["diagnosis"] in message
+    series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert series[-1, 0] == pytest.approx(40 * summary["time_step_s"], rel=1e-12)
+    assert len(np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)) == 100
+    from pyslick.sweep import is_finished
+
+    assert not is_finished(pyslick.Case.load(case), directory)
+    assert pyslick.load_result(directory).status == "failed"
+    py_directory = tmp_path / "py" / "blocked"
+    (py_directory / f"{blocked}.part" / "in_the_way").mkdir(parents=True)
+    with pytest.raises(pyslick.OutputError, match="results to that step are in"):
+        pyslick.run(case, quiet=True, output_root=str(tmp_path / "py"))
+    assert (py_directory / "series.csv").read_bytes() == (directory / "series.csv").read_bytes()
+
+
 def test_time_step_zero_chooses_the_cfl_limit(small_case):
     result = pyslick.run(small_case, quiet=True, time_step=0.0)
     summary = result.summary
