@@ -65,7 +65,8 @@ solver_sources = generated + files(
 openmp = dependency('openmp', language: 'fortran', required: false)
 solver = static_library('slick', solver_sources, pic: true, dependencies: openmp)
 
-executable('slick_sph', 'fortran/slick_sph.f90', link_with: solver, dependencies: openmp)
+executable('slick_sph', 'fortran/slick_sph.f90', 'fortran/slick_wait_policy.c',
+           link_with: solver, dependencies: openmp)
 
 # f2py only generates the C wrapper of the thin API module; meson compiles it.
 py = import('python').find_installation(pure: false)

@@ -476,8 +476,9 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(34)
-    integer :: last, threads
+    type(summary_entry) :: entries(35)
+    character(len=16) :: wait_policy
+    integer :: last, threads, length, found
     last = size(record%series, 1)
     threads = 1
     !$ threads = omp_get_max_threads()
@@ -524,6 +525,10 @@ contains
     entries(32) = real_entry('extent_m', record%series(last, 5))
     entries(33) = real_entry('wall_reached_s', record%wall_reached)
     entries(34) = text_entry('diagnosis', record%diagnosis)
+    ! How the threads waited between loops (slick_wait_policy.c, pyslick/__init__.py).
+    call get_environment_variable('OMP_WAIT_POLICY', wait_policy, length, found)
+    if (found /= 0) wait_policy = 'unset'
+    entries(35) = text_entry('omp_wait_policy', wait_policy)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

@@ -1,6 +1,8 @@
 """Any number of threads gives the same numbers, to the last bit."""
 
+import json
 import os
+import sys
 import subprocess
 
 import pytest
@@ -36,3 +38,22 @@ def test_one_to_four_threads_agree_to_the_bit(executable, tmp_path, scene):
     assert outputs[2] == outputs[1]
     assert outputs[3] == outputs[1]
     assert outputs[4] == outputs[1]
+
+
+@pytest.mark.parametrize("given,seen", [(None, "passive"), ("active", "active")])
+def test_threads_wait_passively_unless_told(executable, small_case, tmp_path, given, seen):
+    # Spinning threads collapse on a shared machine; a policy the user gives stays.
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    if given is not None:
+        env["OMP_WAIT_POLICY"] = given
+    run = subprocess.run([str(executable), str(small_case)], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=600, env=env)
+    assert run.returncode == 0, run.stderr
+    summary = json.loads((tmp_path / "runs" / "small" / "summary.json").read_text())
+    assert summary["omp_wait_policy"] == seen
+    # The Python package sets the same default before it loads the extension.
+    code = ("import json, pyslick; r = pyslick.run('small.nml', quiet=True, "
+            "output_root='py'); print(r.summary['omp_wait_policy'])")
+    python = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                            text=True, timeout=600, env=env)
+    assert python.stdout.strip() == seen, python.stderr
