@@ -355,8 +355,10 @@ def _late(results: dict[str, Result]) -> list[str]:
              f"{r.summary['wall_reached_s']:.2f} s)." if r.summary["wall_reached_s"] > 0 else
              f"The floating slick at dx = 0.04 m in a 40 m tank to {end:.0f} t_f "
              "(`late-dx0.04`; no front reached a wall).", "",
-             "| window (t_f) | exponent (extent) | k1 (extent) | front speed u_N (m/s) | Fr |",
-             "|---|---|---|---|---|"]
+             "| window (t_f) | exponent (extent) | k1 (extent) | front speed u_N (m/s) | Fr | "
+             "mean thickness / dx at its end |",
+             "|---|---|---|---|---|---|"]
+    spacing = r.summary["case_values"]["particle_spacing"]
     for window in windows:
         if window[1] > end * 1.0001:
             continue
@@ -364,9 +366,16 @@ def _late(results: dict[str, Result]) -> list[str]:
         near = fronts(r, window)
         speed = np.mean([x.speed for x in near]) if near else float("nan")
         froude = np.mean([x.froude for x in near]) if near else float("nan")
+        thickness = spill.area / value_at(r, window[1]) / spacing
         lines.append(f"| {window[0]}-{window[1]} | {f.exponent_extent:.3f} | "
-                     f"{f.k1_extent:.3f} | {speed:.3f} | {froude:.3f} |")
-    return lines + [""]
+                     f"{f.k1_extent:.3f} | {speed:.3f} | {froude:.3f} | {thickness:.1f} |")
+    return lines + ["", "The mean thickness is the oil's area over the extent. The front "
+                    "keeps a roughly constant speed while the layer is more than about five "
+                    "particles thick, then stops where it is two to three particles thick: "
+                    "the layer is no longer resolved (a kernel needs about 2h = 2.6 dx of "
+                    "fluid under the surface). This end is numerical, set by dx: a later "
+                    "window needs a finer dx, and the 2-8 t_f window is where the dx = 0.02 m "
+                    "run is still at least five particles thick.", ""]
 
 
 def _convergence(results: dict[str, Result]) -> list[str]:
@@ -477,14 +486,28 @@ def _plot_spread(results, spill, path):
         label = f"dx = {r.summary['case_values']['particle_spacing']:g} m"
         axis.plot(r.time / spill.t_f, r.extent, style, color="C0", label=f"extent, {label}")
         axis.plot(r.time / spill.t_f, r.diameter, style, color="C1", label=f"D, {label}")
-    t = np.linspace(0.1, 8, 200) * spill.t_f
+    end = 8.0
+    if "late-dx0.04" in results:
+        late = results["late-dx0.04"]
+        end = late.time[-1] / spill.t_f
+        axis.plot(late.time / spill.t_f, late.extent, "-", color="C2", linewidth=0.8,
+                  label="extent, dx = 0.04 m, 40 m tank")
+    t = np.linspace(0.1, end, 200) * spill.t_f
     axis.plot(t / spill.t_f, fay_planar(spill, t), color="k", label="Fay, planar (k1 = 1.5)")
     axis.plot(t / spill.t_f, fay_axisymmetric(spill, t), color="grey",
               label="Fay, axisymmetric (k1 = 1.14)")
     axis.axvspan(*FIT_WINDOW, color="0.93")
     axis.set_xscale("log")
     axis.set_yscale("log")
-    axis.set_xlim(0.1, 8.5)
+    axis.set_xlim(0.1, 1.06 * end)
+    # Minor labels on a log axis overlap; the decades and a few round values say enough.
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+    axis.xaxis.set_minor_formatter(NullFormatter())
+    axis.xaxis.set_major_locator(FixedLocator([0.1, 0.25, 0.5, 1, 2, 4, 8, 16, 30]))
+    axis.xaxis.set_major_formatter(ScalarFormatter())
+    axis.yaxis.set_minor_formatter(NullFormatter())
+    axis.yaxis.set_major_locator(FixedLocator([1, 2, 4, 8, 16]))
+    axis.yaxis.set_major_formatter(ScalarFormatter())
     axis.set_xlabel("t / t_f")
     axis.set_ylabel("slick width (m)")
     axis.legend(fontsize=7)
