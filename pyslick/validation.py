@@ -501,13 +501,13 @@ def _plot_spread(results, spill, path):
     axis.set_yscale("log")
     axis.set_xlim(0.1, 1.06 * end)
     # Minor labels on a log axis overlap; the decades and a few round values say enough.
-    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
     axis.xaxis.set_minor_formatter(NullFormatter())
     axis.xaxis.set_major_locator(FixedLocator([0.1, 0.25, 0.5, 1, 2, 4, 8, 16, 30]))
-    axis.xaxis.set_major_formatter(ScalarFormatter())
+    axis.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.yaxis.set_minor_formatter(NullFormatter())
     axis.yaxis.set_major_locator(FixedLocator([1, 2, 4, 8, 16]))
-    axis.yaxis.set_major_formatter(ScalarFormatter())
+    axis.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_xlabel("t / t_f")
     axis.set_ylabel("slick width (m)")
     axis.legend(fontsize=7)
