@@ -26,6 +26,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import pyslick  # noqa: E402  (the editable install; rebuilds ./build when needed)
+from pyslick import validation  # noqa: E402
 
 # SLICK_SPH names another build of the executable (a frozen copy, say).
 EXECUTABLE = Path(os.environ.get("SLICK_SPH", ROOT / "build" / "slick_sph"))
@@ -143,6 +144,7 @@ def bulk_table(dts: list, dt_ref: dict, dxs: list, dx_ref: dict) -> list[str]:
             orders.append(f"{label} " + ", ".join(f"{np.log2(a / b):.2f}"
                                                   for a, b in zip(e, e[1:]) if b > 0))
         lines += ["", "Observed orders in dx: " + "; ".join(orders) + "."]
+    lines += extrapolation(measures, dxs)
     fine = [measures[r["name"]] for r in dts if r["name"] in measures
             and r["overrides"]["time_step"] <= PAPER_DT / 2 * (1 + 1e-9)]
     if fine:
@@ -152,6 +154,34 @@ def bulk_table(dts: list, dt_ref: dict, dxs: list, dx_ref: dict) -> list[str]:
                   f"integrator): D(t_f) spreads over {min(d):.3f}-{max(d):.3f} m, D90 over "
                   f"{min(d90):.3f}-{max(d90):.3f} m."]
     return lines + [""]
+
+
+def extrapolation(measures: dict, dxs: list) -> list[str]:
+    """Richardson extrapolation of D, D99 and D90 at t_f from the three finest spacings (dt
+    follows dx): the converged value, each run's error against it, and what 1 % costs."""
+    runs = [r for r in dxs if r["name"] in measures][-3:]
+    if len(runs) < 3:
+        return []
+    spacing = runs[-1]["overrides"]["particle_spacing"]
+    lines = ["", "Richardson extrapolation from the three finest spacings "
+             f"({', '.join(r['name'] for r in runs)}; dt follows dx): the observed order, the "
+             "converged value it points to, the finest run's error against it, and the "
+             "spacing and time loop (particles x steps go as dx^-3) that a 1 % error needs.",
+             "", "| measure | order | extrapolated (m) | error of the finest | dx for 1 % (m) | "
+             "predicted loop (s) |", "|---|---|---|---|---|---|"]
+    for index, label in enumerate(("D(t_f)", "D99", "D90")):
+        values = [measures[r["name"]][index] for r in runs]
+        if (values[1] - values[0]) * (values[2] - values[1]) <= 0:
+            lines.append(f"| {label} | not monotone | - | - | - | - |")
+            continue
+        order = validation.observed_order(*values)
+        limit = validation.richardson(*values)
+        needed = validation.spacing_for(0.01, *values, spacing=spacing)
+        cost = runs[-1]["loop_time"] * (spacing / needed) ** 3
+        lines.append(f"| {label} | {order:.2f} | {limit:.3f} | "
+                     f"{100 * abs(values[-1] - limit) / limit:.1f} % | {needed:.2g} | "
+                     f"{cost:.3g} |")
+    return lines
 
 
 def throughput(results):

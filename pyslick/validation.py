@@ -242,6 +242,23 @@ def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0
     return math.log(abs((coarse - medium) / (medium - fine))) / math.log(ratio)
 
 
+def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
+    """The converged value that three solutions at spacings h, h/r, h/r^2 point to, if
+    their error goes as C h^p with the observed order p: fine + (fine - medium)/(r^p - 1).
+    Meaningful only when the three changes have one sign (monotone convergence)."""
+    p = observed_order(coarse, medium, fine, ratio)
+    return fine + (fine - medium) / (ratio**p - 1)
+
+
+def spacing_for(tolerance: float, coarse: float, medium: float, fine: float,
+                spacing: float, ratio: float = 2.0) -> float:
+    """The spacing whose relative error against the extrapolated value is `tolerance`, from
+    the error law C h^p through the finest solution `fine` at `spacing` (m)."""
+    p = observed_order(coarse, medium, fine, ratio)
+    converged = richardson(coarse, medium, fine, ratio)
+    return spacing * (tolerance / abs((converged - fine) / converged)) ** (1 / p)
+
+
 def fay_planar(spill: Spill, t: np.ndarray) -> np.ndarray:
     """Fay's one-dimensional law as a diameter, 2 x 1.5 (g' A t^2)^(1/3), m."""
     return 2 * fay.coefficient("gravity_inertial", axisymmetric=False) * (
@@ -395,8 +412,19 @@ def _convergence(results: dict[str, Result]) -> list[str]:
                   f"{100 * (e[2] / e[1] - 1):+.1f} % and D by {100 * (d[2] / d[1] - 1):+.1f} %; "
                   f"observed orders {observed_order(*e):.2f} (extent) and "
                   f"{observed_order(*d):.2f} (D). dx = 0.01 m was not run: about eight "
-                  "hours on this machine's two cores (docs/performance.md); issue 13's "
-                  "speed-ups are for it."]
+                  "hours on this machine's two cores (docs/performance.md)."]
+        if (e[1] - e[0]) * (e[2] - e[1]) > 0:
+            limit = richardson(*e)
+            needed = spacing_for(0.02, *e, spacing=0.02)
+            loop = results["floating"].summary["loop_time_s"] * (0.02 / needed) ** 3
+            lines += ["", f"Richardson extrapolation of the extent at 5 t_f: {limit:.2f} m, "
+                      f"which the dx = 0.02 m run misses by "
+                      f"{100 * abs(limit - e[2]) / limit:.0f} %; a 2 % error would need dx = "
+                      f"{needed:.2g} m, a time loop to 8 t_f of about {loop:.1e} s on one thread "
+                      "(particles x steps go as dx^-3). With orders below one and the layer "
+                      "only a few particles thick by 8 t_f (the late-time table), these "
+                      "runs are not yet in the asymptotic range: the extrapolation is an "
+                      "estimate, not a bound."]
     steps = [n for n in ("dx0.04", "dt2-dx0.04", "dt4-dx0.04") if n in results]
     lines += ["", "Time step (dx = 0.04 m):", "",
               "| run | time step (s) | extent(5 t_f) (m) | D(5 t_f) (m) |", "|---|---|---|---|"]

@@ -68,6 +68,16 @@ def test_observed_order():
     assert validation.observed_order(1.4, 1.1, 1.025) == pytest.approx(2.0)
 
 
+@pytest.mark.parametrize("order", [0.5, 1.0, 2.0])
+def test_richardson_recovers_the_limit_of_a_power_law(order):
+    # u(h) = 3 - 0.7 h^p at h = 0.04, 0.02, 0.01: the limit 3, and the spacing with a
+    # relative error of 1 % solves 0.7 h^p = 0.03.
+    u = [3 - 0.7 * h**order for h in (0.04, 0.02, 0.01)]
+    assert validation.richardson(*u) == pytest.approx(3.0, rel=1e-12)
+    assert validation.spacing_for(0.01, *u, spacing=0.01) == pytest.approx(
+        (0.03 / 0.7) ** (1 / order), rel=1e-9)
+
+
 FLOATING_SMALL = """
 &scene tank_length = 16.0, column_centre = 8.0, spread_centre = 8.0, water = 'moving',
   water_depth = 1.5, particle_spacing = 0.1, symmetry = .true. /
