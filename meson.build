@@ -57,6 +57,7 @@ solver_sources = generated + files(
   'fortran/slick_output.f90',
   'fortran/slick_checkpoint.f90',
   'fortran/slick_integrator.f90',
+  'fortran/slick_threads.f90',
   'fortran/slick_simulation.f90',
   'fortran/slick_api.f90',
   'fortran/slick_probes.f90',
@@ -65,7 +66,7 @@ solver_sources = generated + files(
 openmp = dependency('openmp', language: 'fortran', required: false)
 solver = static_library('slick', solver_sources, pic: true, dependencies: openmp)
 
-executable('slick_sph', 'fortran/slick_sph.f90', 'fortran/slick_wait_policy.c',
+executable('slick_sph', 'fortran/slick_sph.f90',
            link_with: solver, dependencies: openmp)
 
 # f2py only generates the C wrapper of the thin API module; meson compiles it.

@@ -184,6 +184,31 @@ def extrapolation(measures: dict, dxs: list) -> list[str]:
     return lines
 
 
+def peers() -> list[str]:
+    """The table of benchmarks/peers.json (written by benchmarks/peers.py), if it exists."""
+    path = Path(__file__).resolve().parent / "peers.json"
+    if not path.is_file():
+        return []
+    peer = json.loads(path.read_text())
+    p, s = peer["pysph"], peer["pyslick"]
+    return ["## Against PySPH (one thread, one run: `python benchmarks/peers.py`)", "",
+            "| code | case | particles | steps | time loop (s), median of "
+            f"{peer['repeats']} | particle-steps/s |", "|---|---|---|---|---|---|",
+            f"| PySPH {p['version']} | {p['case']} | {p['fluid_particles']} fluid + "
+            f"{p['wall_particles']} wall | {p['steps']} | {p['median_s']:.2f} "
+            f"({', '.join(f'{t:.2f}' for t in p['solve_s'])}) | "
+            f"{p['particle_steps_per_second']:.3g} |",
+            f"| pyslick ({s['precision']}) | {s['case']}: the paper's scheme, explicit Euler | "
+            f"{s['moving_particles']} oil | {s['steps']} | {s['median_s']:.2f} "
+            f"({', '.join(f'{t:.2f}' for t in s['loop_s'])}) | "
+            f"{s['particle_steps_per_second']:.3g} |", "",
+            f"pyslick takes {1 / peer['ratio']:.3f} of PySPH's time ({peer['ratio']:.2f}x "
+            "faster). PySPH's time is its solve alone (its code generation and compilation "
+            "at set-up excluded), pyslick's the time loop of its summary. PySPH's tank walls "
+            "are particles that enter the pair sums, pyslick's are planes; particle-steps "
+            "count the fluid particles of both.", ""]
+
+
 def throughput(results):
     print("throughput")
     return [run_point(results, "paper", threads=t, repeats=3) for t in (1, 2)]
@@ -271,6 +296,7 @@ def report(results, finest):
               "Any number of threads gives the same results to the last bit (the pair sums go "
               "by bands of cells; tested for 1 to 4 threads in tests/test_threads.py).", ""]
 
+    lines += peers()
     lines += ["## Cost per particle-step from 1e3 to 1e6 particles", "",
               "The paper's scene at dx = 1/side, 30 steps of dt = 1.41e-4 dx/0.02; loop times are "
               "medians of 3 runs.", "",

@@ -15,7 +15,7 @@ module slick_api
   use slick_oils, only: oil_count, oil_name, oil_density_of, oil_viscosity_of, oil_note
   use slick_fay, only: fay_radius, fay_coefficient, inertial_viscous_transition, &
                        viscous_tension_transition
-  !$ use omp_lib, only: omp_set_num_threads
+  use slick_threads, only: request_threads
   implicit none
   ! No `private` default here: with it, f2py 2.4 fails on every character argument
   ! (crackfortran's character_backward_compatibility_hook). Every procedure below is
@@ -46,10 +46,10 @@ contains
     status = code
   end subroutine run
 
-  !> Threads of the following runs (OpenMP); without OpenMP, nothing changes.
+  !> Threads of the following runs (OpenMP); 0 lets each run choose (slick_threads).
   subroutine set_threads(count)
     integer(c_int), intent(in) :: count
-    !$ call omp_set_num_threads(max(1, int(count)))
+    call request_threads(int(count))
   end subroutine set_threads
 
   !> Read and check a case file without running it.

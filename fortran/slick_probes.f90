@@ -18,6 +18,7 @@ module slick_probes
   use slick_scene, only: build_model, build_phases
   use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
                              equation_of_state, compute_rates
+  use slick_threads, only: automatic_thread_count
   implicit none
 
 contains
@@ -178,5 +179,12 @@ contains
     ay(1:m) = rates%acceleration(:, 2)
     dh(1:m) = rates%smoothing_length
   end subroutine sph_rates
+
+  !> The threads a run takes when nobody chose (slick_threads).
+  subroutine thread_count(processors, busy, particles, threads)
+    integer(c_int), intent(in) :: processors, busy, particles
+    integer(c_int), intent(out) :: threads
+    threads = automatic_thread_count(int(processors), int(busy), int(particles))
+  end subroutine thread_count
 
 end module slick_probes

@@ -22,7 +22,7 @@ module slick_simulation
   use slick_kernels, only: kernel_support_factor
   use slick_boundary, only: distance_to_plane
   use slick_health, only: health_limits, health_record, check_health
-  !$ use omp_lib, only: omp_get_max_threads
+  use slick_threads, only: threads_for_run
   implicit none
   private
   public :: run_record, run_case, slick_diameter, time_step_limit, series_names, profile_names
@@ -30,6 +30,8 @@ module slick_simulation
   type :: run_record
     integer :: oil_particles = 0
     integer :: moving_particles = 0          !< oil and moving water: the work of a step
+    integer :: threads = 1                   !< OpenMP threads of the run
+    character(len=32) :: threads_chosen_by = ''  !< slick_threads' threads_for_run
     integer :: water_particles = 0
     integer :: steps = 0
     integer :: collisions = 0
@@ -111,6 +113,7 @@ contains
     state%phases = build_phases(case)
     state%planes = build_planes(case)
     call build_particles(case, state%phases, state%particles)
+    call threads_for_run(state%particles%moving, record%threads, record%threads_chosen_by)
     state%integrator = integrator_id(case%time%integrator)
     state%renormalise_every = case%sph%renormalise_every
     state%time_step = case%time%time_step
@@ -476,12 +479,10 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(35)
+    type(summary_entry) :: entries(36)
     character(len=16) :: wait_policy
-    integer :: last, threads, length, found
+    integer :: last, length, found
     last = size(record%series, 1)
-    threads = 1
-    !$ threads = omp_get_max_threads()
     entries(1) = text_entry('case', case%path)
     entries(2) = text_entry('run_name', case%output%run_name)
     if (record%stopped_by == status_unstable) then
@@ -511,7 +512,7 @@ contains
     entries(20) = real_entry('particle_steps_per_second', &
       real(record%moving_particles, dp) * (record%steps - record%resumed_from_step) &
       / max(record%loop_time, 1.0e-9_dp))
-    entries(21) = integer_entry('threads', threads)
+    entries(21) = integer_entry('threads', record%threads)
     entries(22) = integer_entry('neighbour_builds', record%neighbour_builds)
     entries(23) = text_entry('warning', record%warning)
     entries(24) = text_entry('solver', 'slick_sph')
@@ -525,10 +526,12 @@ contains
     entries(32) = real_entry('extent_m', record%series(last, 5))
     entries(33) = real_entry('wall_reached_s', record%wall_reached)
     entries(34) = text_entry('diagnosis', record%diagnosis)
-    ! How the threads waited between loops (slick_wait_policy.c, pyslick/__init__.py).
+    ! How the threads waited between loops: libgomp spins a while, then sleeps, unless
+    ! OMP_WAIT_POLICY or GOMP_SPINCOUNT says otherwise.
     call get_environment_variable('OMP_WAIT_POLICY', wait_policy, length, found)
     if (found /= 0) wait_policy = 'unset'
     entries(35) = text_entry('omp_wait_policy', wait_policy)
+    entries(36) = text_entry('threads_chosen_by', record%threads_chosen_by)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

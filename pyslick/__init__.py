@@ -9,18 +9,11 @@ The public surface::
     pyslick.fay                                       # Fay's spreading laws
 """
 
-import os
-
-# OpenMP threads sleep between parallel loops rather than spin, which on a shared machine
-# makes two threads slower than one (docs/performance.md). libgomp reads this when the
-# extension loads it, so it is set first; a value the user set stays.
-os.environ.setdefault("OMP_WAIT_POLICY", "passive")
-
-from . import fay  # noqa: E402
-from .case import Case, case_variables  # noqa: E402
-from .errors import CaseError, OutputError, PyslickError, RunInterrupted, SimulationError  # noqa: E402
-from .result import Result, load_result  # noqa: E402
-from .runner import run  # noqa: E402
+from . import fay
+from .case import Case, case_variables
+from .errors import CaseError, OutputError, PyslickError, RunInterrupted, SimulationError
+from .result import Result, load_result
+from .runner import run
 
 __all__ = [
     "Case",

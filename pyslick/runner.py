@@ -25,18 +25,21 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     numbers as a run that never stopped; ``end_time`` may be raised to run longer.
     Raises CaseError for bad input (or a checkpoint of another case), SimulationError
     when a health check fails, RunInterrupted on Ctrl-C or SIGTERM (after writing the
-    results so far), OutputError when the run directory cannot be written. `threads` sets the OpenMP threads of this
-    and later runs in the process (default: OMP_NUM_THREADS, else every core).
+    results so far), OutputError when the run directory cannot be written. `threads` sets
+    the OpenMP threads of this run; without it, OMP_NUM_THREADS if set, else the
+    processors idle at the start, at most one per 1,000 moving particles (the summary's
+    ``threads`` and ``threads_chosen_by`` say what the run took).
     """
     if not isinstance(case, Case):
         case = Case.load(case)
     if overrides:
         case = case.replace(**overrides)
     api = _api()
-    if threads is not None:
-        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
-            raise CaseError(f"{case.label}: threads={threads!r}: give a whole number >= 1")
-        api.set_threads(threads)
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
+                                or threads < 1):
+        raise CaseError(f"{case.label}: threads={threads!r}: give a whole number >= 1")
+    # 0: the run chooses (OMP_NUM_THREADS if set, else the idle processors and its size).
+    api.set_threads(threads or 0)
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         # The solver checks the run name; the scratch file only needs a name of its own.
         path = case.write(Path(scratch) / f"{case.name.replace('/', '_')}.nml")

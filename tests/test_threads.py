@@ -40,20 +40,41 @@ def test_one_to_four_threads_agree_to_the_bit(executable, tmp_path, scene):
     assert outputs[4] == outputs[1]
 
 
-@pytest.mark.parametrize("given,seen", [(None, "passive"), ("active", "active")])
-def test_threads_wait_passively_unless_told(executable, small_case, tmp_path, given, seen):
-    # Spinning threads collapse on a shared machine; a policy the user gives stays.
-    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
-    if given is not None:
-        env["OMP_WAIT_POLICY"] = given
-    run = subprocess.run([str(executable), str(small_case)], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=600, env=env)
+@pytest.mark.parametrize("processors,busy,particles,threads", [
+    (2, 0, 2500, 2),       # cr092 on an idle machine
+    (2, 0, 1024, 1),       # too small to share: two threads ran it slower than one
+    (2, 1, 2500, 1),       # one core taken by other work
+    (2, 5, 1_000_000, 1),  # more work than cores: still one thread
+    (8, 0, 3000, 3),       # one thread per 1,000 particles
+    (4, 1, 1_000_000, 3),
+])
+def test_threads_left_to_the_run_follow_the_idle_processors_and_the_size(
+        probes, processors, busy, particles, threads):
+    assert probes.thread_count(processors, busy, particles) == threads
+
+
+def _summary_threads(executable, case, work, env):
+    run = subprocess.run([str(executable), str(case)], cwd=work, capture_output=True,
+                         text=True, timeout=600, env=env)
     assert run.returncode == 0, run.stderr
-    summary = json.loads((tmp_path / "runs" / "small" / "summary.json").read_text())
-    assert summary["omp_wait_policy"] == seen
-    # The Python package sets the same default before it loads the extension.
-    code = ("import json, pyslick; r = pyslick.run('small.nml', quiet=True, "
-            "output_root='py'); print(r.summary['omp_wait_policy'])")
+    summary = json.loads((work / "runs" / "small" / "summary.json").read_text())
+    return summary["threads"], summary["threads_chosen_by"]
+
+
+def test_a_thread_count_given_stays_and_none_given_follows_the_size(executable, small_case,
+                                                                  tmp_path):
+    # The small case has 100 particles, far under the 1,000 a thread needs.
+    env = {k: v for k, v in os.environ.items() if k != "OMP_NUM_THREADS"}
+    assert _summary_threads(executable, small_case, tmp_path, env) == (
+        1, "idle processors and size")
+    assert _summary_threads(executable, small_case, tmp_path,
+                            {**env, "OMP_NUM_THREADS": "3"}) == (3, "OMP_NUM_THREADS")
+    # pyslick.run(threads=N) holds for that run only; without it the run chooses again.
+    code = ("import pyslick\n"
+            "for t in (2, None):\n"
+            "    r = pyslick.run('small.nml', quiet=True, output_root='py', threads=t)\n"
+            "    print(r.summary['threads'], r.summary['threads_chosen_by'])")
     python = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                             text=True, timeout=600, env=env)
-    assert python.stdout.strip() == seen, python.stderr
+    assert python.stdout.splitlines() == ["2 caller", "1 idle processors and size"], \
+        python.stderr
