@@ -153,7 +153,7 @@ def command_validate(args: argparse.Namespace) -> int:
     """The floating slick's studies and docs/validation.md."""
     from .validation import validate
 
-    path = validate(Path(args.output_root), workers=args.workers)
+    path = validate(Path(args.output_root), workers=args.workers, long=args.long)
     print(f"pyslick: wrote {path}")
     return 0
 
@@ -272,7 +272,10 @@ def parser() -> argparse.ArgumentParser:
                                    "docs/validation.md")
     validate.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
     validate.add_argument("--workers", type=int, default=2,
-                          help="runs at once, one thread each (default 2)")
+                          help="runs at once, sharing the cores (default 2)")
+    validate.add_argument("--long", action="store_true",
+                          help="also the runs of hours (the dx = 0.01 m resolution run); "
+                          "without it the document uses them only once they have finished")
     validate.set_defaults(handler=command_validate)
 
     oils = commands.add_parser("oils", help="list the oil presets (&fluid oil = 'NAME')")

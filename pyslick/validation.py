@@ -38,6 +38,7 @@ class Run:
     name: str
     overrides: dict[str, Any] = field(default_factory=dict)
     end_factor: float = 8.0         #: end time in t_f of its own oil and column
+    long: bool = False              #: hours: run only when asked (validate --long)
 
 
 def _t_f(height: float, oil_density: float, water_density: float = 1000.0) -> float:
@@ -47,14 +48,15 @@ def _t_f(height: float, oil_density: float, water_density: float = 1000.0) -> fl
 #: The studies: name -> runs. The floating slick itself is run at dx = 0.02 m; the
 #: studies that compare variants do so at dx = 0.04 m, where a run to 8 t_f takes
 #: minutes rather than an hour (the 0.5 m column at dx = 0.02 m has the same particles
-#: per column height). A dx = 0.01 m run of the floating slick takes about eight hours
-#: here, so the resolution study goes from 0.08 to 0.02 m.
+#: per column height). The dx = 0.01 m run (to 5 t_f, where the convergence is measured)
+#: takes hours here: it runs only with --long, and the document uses it once finished.
 COARSE = {"particle_spacing": 0.04}
 STUDIES: dict[str, list[Run]] = {
     "main": [Run("floating")],
     "resolution": [Run("dx0.08", {"particle_spacing": 0.08}),
                    Run("dx0.04", COARSE),
-                   Run("floating")],
+                   Run("floating"),
+                   Run("dx0.01", {"particle_spacing": 0.01}, end_factor=5.0, long=True)],
     "time step": [Run("dx0.04", COARSE),
                   Run("dt2-dx0.04", {**COARSE, "cfl_number": 0.05}, end_factor=5.0),
                   Run("dt4-dx0.04", {**COARSE, "cfl_number": 0.025}, end_factor=5.0)],
@@ -85,7 +87,7 @@ def runs() -> list[Run]:
             seen.setdefault(run.name, run)
     order = ["late-dx0.04", "floating", "dx0.08", "dx0.04", "depth1.5-dx0.04",
              "depth4.5-dx0.04", "column0.5", "oil750-dx0.04", "oil900-dx0.04",
-             "half-dx1_24", "whole-dx1_24", "dt2-dx0.04", "dt4-dx0.04"]
+             "half-dx1_24", "whole-dx1_24", "dt2-dx0.04", "dt4-dx0.04", "dx0.01"]
     return sorted(seen.values(), key=lambda r: order.index(r.name) if r.name in order else 99)
 
 
@@ -101,7 +103,7 @@ def case_of(run: Run, output_root: Path) -> Case:
                         progress=False, checkpoint_every=5000, **overrides)
 
 
-def _run_one(groups: dict, name: str) -> str:
+def _run_one(groups: dict, name: str, threads: int) -> str:
     from .errors import CaseError
     from .runner import run
 
@@ -109,27 +111,35 @@ def _run_one(groups: dict, name: str) -> str:
     directory = Path(groups["output"]["output_root"]) / name
     if (directory / "checkpoint.bin").is_file():
         try:
-            return str(run(case, quiet=True, threads=1, resume=True).directory)
+            return str(run(case, quiet=True, threads=threads, resume=True).directory)
         except CaseError:
             pass  # a checkpoint of another case: start afresh
-    return str(run(case, quiet=True, threads=1).directory)
+    return str(run(case, quiet=True, threads=threads).directory)
 
 
-def run_studies(output_root: Path = ROOT / "runs", workers: int = 2) -> dict[str, Result]:
-    """Run (or reuse) every run; name -> Result."""
+def run_studies(output_root: Path = ROOT / "runs", workers: int = 2,
+                long: bool = False) -> dict[str, Result]:
+    """Run (or reuse) every run, the long ones only if `long`; name -> Result of every
+    finished run (a long run not yet finished is left out)."""
     from .sweep import is_finished
 
-    cases = {run.name: case_of(run, output_root) for run in runs()}
+    every = {run.name: run for run in runs()}
+    cases = {name: case_of(run, output_root) for name, run in every.items()}
     directory = output_root / "validation"
-    todo = [name for name, case in cases.items() if not is_finished(case, directory / name)]
+    todo = [name for name, case in cases.items() if not is_finished(case, directory / name)
+            and (long or not every[name].long)]
     if todo:
+        workers = max(1, min(workers, len(todo)))
+        # The cores shared among the runs at once; the results do not depend on it.
+        threads = max(1, (os.cpu_count() or 1) // workers)
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(_run_one, dict(cases[name].groups), name): name
+            futures = {pool.submit(_run_one, dict(cases[name].groups), name, threads): name
                        for name in todo}
             for future in as_completed(futures):
                 print(f"validation: {futures[future]} finished", flush=True)
                 future.result()
-    return {name: load_result(directory / name) for name in cases}
+    return {name: load_result(directory / name) for name, case in cases.items()
+            if not every[name].long or is_finished(case, directory / name)}
 
 
 # ---- Analysis: everything the document says, from the stored results. ----
@@ -397,30 +407,37 @@ def _late(results: dict[str, Result]) -> list[str]:
 
 def _convergence(results: dict[str, Result]) -> list[str]:
     lines = ["## Convergence", ""]
-    names = [n for n in ("dx0.08", "dx0.04", "floating") if n in results]
-    lines += ["| run | dx (m) | extent(5 t_f) (m) | D(5 t_f) (m) | loop time (s) |",
-              "|---|---|---|---|---|"]
+    names = [n for n in ("dx0.08", "dx0.04", "floating", "dx0.01") if n in results]
+    lines += ["| run | dx (m) | end (t_f) | extent(5 t_f) (m) | D(5 t_f) (m) | loop time (s) |",
+              "|---|---|---|---|---|---|"]
     for name in names:
         r = results[name]
         lines.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | "
-                     f"{value_at(r, 5):.3f} | {value_at(r, 5, 'diameter'):.3f} | "
-                     f"{r.summary['loop_time_s']:.0f} |")
-    if len(names) == 3:
-        e = [value_at(results[n], 5) for n in names]
-        d = [value_at(results[n], 5, "diameter") for n in names]
-        lines += ["", f"dx 0.04 -> 0.02 changes the extent at 5 t_f by "
+                     f"{r.time[-1] / spill_of(r).t_f:.0f} | {value_at(r, 5):.3f} | "
+                     f"{value_at(r, 5, 'diameter'):.3f} | {r.summary['loop_time_s']:.0f} |")
+    if len(names) >= 3:
+        finest = names[-3:]
+        spacing = results[finest[-1]].summary["case_values"]["particle_spacing"]
+        e = [value_at(results[n], 5) for n in finest]
+        d = [value_at(results[n], 5, "diameter") for n in finest]
+        lines += ["", f"dx {2 * spacing:g} -> {spacing:g} changes the extent at 5 t_f by "
                   f"{100 * (e[2] / e[1] - 1):+.1f} % and D by {100 * (d[2] / d[1] - 1):+.1f} %; "
-                  f"observed orders {observed_order(*e):.2f} (extent) and "
-                  f"{observed_order(*d):.2f} (D). dx = 0.01 m was not run: about eight "
-                  "hours on this machine's two cores (docs/performance.md)."]
+                  f"observed orders of the three finest {observed_order(*e):.2f} (extent) and "
+                  f"{observed_order(*d):.2f} (D)."]
+        if "dx0.01" not in results:
+            lines[-1] += (" The dx = 0.01 m run (to 5 t_f) takes hours here and runs with "
+                          "`python -m pyslick validate --long`; it resumes from its "
+                          "checkpoint when stopped.")
         if (e[1] - e[0]) * (e[2] - e[1]) > 0:
             limit = richardson(*e)
-            needed = spacing_for(0.02, *e, spacing=0.02)
-            loop = results["floating"].summary["loop_time_s"] * (0.02 / needed) ** 3
+            needed = spacing_for(0.02, *e, spacing=spacing)
+            finest_run = results[finest[-1]]
+            loop = finest_run.summary["loop_time_s"] * (spacing / needed) ** 3
+            end = finest_run.time[-1] / spill_of(finest_run).t_f
             lines += ["", f"Richardson extrapolation of the extent at 5 t_f: {limit:.2f} m, "
-                      f"which the dx = 0.02 m run misses by "
+                      f"which the dx = {spacing:g} m run misses by "
                       f"{100 * abs(limit - e[2]) / limit:.0f} %; a 2 % error would need dx = "
-                      f"{needed:.2g} m, a time loop to 8 t_f of about {loop:.1e} s on one thread "
+                      f"{needed:.2g} m, a time loop to {end:.0f} t_f of about {loop:.1e} s "
                       "(particles x steps go as dx^-3). With orders below one and the layer "
                       "only a few particles thick by 8 t_f (the late-time table), these "
                       "runs are not yet in the asymptotic range: the extrapolation is an "
@@ -575,9 +592,10 @@ def _plot_profile(result, spill, froude, path):
     plt.close(figure)
 
 
-def validate(output_root: Path = ROOT / "runs", workers: int = 2) -> Path:
-    """Run (or reuse) every study and write docs/validation.md; its path."""
-    return write_document(run_studies(output_root, workers))
+def validate(output_root: Path = ROOT / "runs", workers: int = 2, long: bool = False) -> Path:
+    """Run (or reuse) every study (the runs of hours too if `long`) and write
+    docs/validation.md; its path."""
+    return write_document(run_studies(output_root, workers, long))
 
 
 def main() -> None:  # pragma: no cover - the command line
