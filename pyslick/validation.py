@@ -405,6 +405,40 @@ def _late(results: dict[str, Result]) -> list[str]:
                     "run is still at least five particles thick.", ""]
 
 
+def _time_against_error(results: dict[str, Result], limit: float) -> list[str]:
+    """Each run's time loop to 5 t_f against its extent's error there, relative to the
+    extrapolated `limit`, and the runs no other beats in both (the Pareto front)."""
+    rows = []
+    # The paper's spill in the 16 m tank, 3 m deep: only the resolution, time step and
+    # domain differ.
+    same_spill = ("dx0.08", "dx0.04", "floating", "dx0.01", "dt2-dx0.04", "dt4-dx0.04",
+                  "half-dx1_24", "whole-dx1_24")
+    for name in (n for n in same_spill if n in results):
+        r = results[name]
+        end = r.time[-1] / spill_of(r).t_f
+        # A fixed time step: the steps, and so about the time, go in proportion to t.
+        seconds = r.summary["loop_time_s"] * 5 / end
+        error = abs(value_at(r, 5) - limit) / limit
+        half = r.summary["case_values"].get("symmetry", True)
+        rows.append((seconds, error, name, r.summary["case_values"]["particle_spacing"], half))
+    rows.sort()
+    front, best = set(), float("inf")
+    for seconds, error, name, _, _ in rows:
+        if error < best:
+            front.add(name)
+            best = error
+    lines = ["", "Time against error at 5 t_f (the time loop on one thread, two runs "
+             "sharing the two cores, to 5 t_f: "
+             "runs to 8 t_f are counted 5/8 of theirs, the steps going in proportion to t; "
+             "the error of the extent against the extrapolated value; * on the Pareto "
+             "front):", "", "| run | dx (m) | domain | loop to 5 t_f (s) | extent error |",
+             "|---|---|---|---|---|"]
+    for seconds, error, name, spacing, half in rows:
+        lines.append(f"| {name}{' *' if name in front else ''} | {spacing:.3g} | "
+                     f"{'half' if half else 'whole'} | {seconds:.0f} | {100 * error:.1f} % |")
+    return lines
+
+
 def _convergence(results: dict[str, Result]) -> list[str]:
     lines = ["## Convergence", ""]
     names = [n for n in ("dx0.08", "dx0.04", "floating", "dx0.01") if n in results]
@@ -442,6 +476,7 @@ def _convergence(results: dict[str, Result]) -> list[str]:
                       "only a few particles thick by 8 t_f (the late-time table), these "
                       "runs are not yet in the asymptotic range: the extrapolation is an "
                       "estimate, not a bound."]
+            lines += _time_against_error(results, limit)
     steps = [n for n in ("dx0.04", "dt2-dx0.04", "dt4-dx0.04") if n in results]
     lines += ["", "Time step (dx = 0.04 m):", "",
               "| run | time step (s) | extent(5 t_f) (m) | D(5 t_f) (m) |", "|---|---|---|---|"]
