@@ -420,22 +420,25 @@ def _time_against_error(results: dict[str, Result], limit: float) -> list[str]:
         seconds = r.summary["loop_time_s"] * 5 / end
         error = abs(value_at(r, 5) - limit) / limit
         half = r.summary["case_values"].get("symmetry", True)
-        rows.append((seconds, error, name, r.summary["case_values"]["particle_spacing"], half))
+        rows.append((seconds, error, name, r.summary["case_values"]["particle_spacing"], half,
+                     r.summary["threads"]))
     rows.sort()
     front, best = set(), float("inf")
-    for seconds, error, name, _, _ in rows:
+    for seconds, error, name, *_ in rows:
         if error < best:
             front.add(name)
             best = error
-    lines = ["", "Time against error at 5 t_f (the time loop on one thread, two runs "
-             "sharing the two cores, to 5 t_f: "
+    lines = ["", "Time against error at 5 t_f (the time loop to 5 t_f on the threads "
+             "each run took, two one-thread runs sharing the two cores at once: "
              "runs to 8 t_f are counted 5/8 of theirs, the steps going in proportion to t; "
              "the error of the extent against the extrapolated value; * on the Pareto "
-             "front):", "", "| run | dx (m) | domain | loop to 5 t_f (s) | extent error |",
-             "|---|---|---|---|---|"]
-    for seconds, error, name, spacing, half in rows:
+             "front):", "",
+             "| run | dx (m) | domain | threads | loop to 5 t_f (s) | extent error |",
+             "|---|---|---|---|---|---|"]
+    for seconds, error, name, spacing, half, threads in rows:
         lines.append(f"| {name}{' *' if name in front else ''} | {spacing:.3g} | "
-                     f"{'half' if half else 'whole'} | {seconds:.0f} | {100 * error:.1f} % |")
+                     f"{'half' if half else 'whole'} | {threads} | {seconds:.0f} | "
+                     f"{100 * error:.1f} % |")
     return lines
 
 
