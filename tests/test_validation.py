@@ -78,6 +78,44 @@ def test_richardson_recovers_the_limit_of_a_power_law(order):
         (0.03 / 0.7) ** (1 / order), rel=1e-9)
 
 
+@pytest.mark.parametrize("long", [False, True])
+def test_runs_of_hours_run_only_when_asked(monkeypatch, tmp_path, long):
+    # Every run but the long one has finished; nothing is run unless --long asks, and an
+    # unfinished long run is left out of the document's results.
+    import pyslick.sweep
+
+    long_names = {r.name for r in validation.runs() if r.long}
+    assert long_names == {"dx0.01"}
+    monkeypatch.setattr(pyslick.sweep, "is_finished",
+                        lambda case, directory: directory.name not in long_names)
+    submitted = []
+
+    class Pool:
+        def __init__(self, max_workers, mp_context):
+            pass
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def submit(self, function, groups, name, threads):
+            submitted.append(name)
+            raise SystemExit("stop here: the schedule is what this test checks")
+
+    monkeypatch.setattr(validation, "ProcessPoolExecutor", Pool)
+    monkeypatch.setattr(validation, "load_result", lambda directory: directory.name)
+    if long:
+        with pytest.raises(SystemExit):
+            validation.run_studies(tmp_path, long=True)
+        assert submitted == ["dx0.01"]
+    else:
+        results = validation.run_studies(tmp_path)
+        assert submitted == []
+        assert "dx0.01" not in results and "floating" in results
+
+
 FLOATING_SMALL = """
 &scene tank_length = 16.0, column_centre = 8.0, spread_centre = 8.0, water = 'moving',
   water_depth = 1.5, particle_spacing = 0.1, symmetry = .true. /
