@@ -1,7 +1,7 @@
 !> How many OpenMP threads a run takes. A count the caller gives (pyslick.run's
 !> `threads`) or OMP_NUM_THREADS stays as given. Without either, a run takes no more
-!> threads than the processors that other work leaves idle at its start, and none for
-!> fewer than `particles_per_thread` particles: two threads fighting other runs for two
+!> threads than the processors that other work leaves idle at its start, nor more than
+!> one per `particles_per_thread` particles: two threads fighting other runs for two
 !> cores, or sharing a small case, run slower than one (docs/performance.md, "Threads on
 !> a shared machine"). Results are the same for any count, so this changes only speed.
 module slick_threads
@@ -9,7 +9,7 @@ module slick_threads
   use slick_kinds, only: i8
   implicit none
   private
-  public :: request_threads, threads_for_run, automatic_thread_count, particles_per_thread
+  public :: request_threads, threads_for_run, automatic_thread_count
 
   !> cr092's 2,500 particles run 1.5x faster on two threads than on one; 1,024 run 1.5x
   !> slower (docs/benchmarks.md): a thread needs about a thousand particles of work.
