@@ -281,9 +281,10 @@ def pareto(points):
 def report(results, finest):
     paper = [results[f"paper@{t}"] for t in (1, 2)]
     lines = ["# Benchmarks", "",
-             "Written by `python benchmarks/run.py` from `benchmarks/results.json`; the "
-             "machine is 2 cores (AMD EPYC, as found here), shared and noisy: medians of the "
-             "repeats, and compare within a table. Times are the solver's time loop "
+             "Written by `python benchmarks/run.py` from `benchmarks/results.json` (and "
+             "`benchmarks/peers.json`); each was measured on a machine of 2 cores, shared "
+             "and noisy (results.json on an AMD EPYC, peers.json on an Intel Xeon): medians "
+             "of the repeats, and compare within a table. Times are the solver's time loop "
              "(`loop_time_s` of `summary.json`), excluding set-up and output. "
              "Particle-steps per second = moving particles x steps / loop time.", ""]
     lines += ["## The paper's case (cr092: 2,500 particles, 5,847 steps, all physics)", "",
