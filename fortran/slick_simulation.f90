@@ -77,10 +77,10 @@ module slick_simulation
   !> The files a run leaves, and those pyslick draws from them; removed at the start of a
   !> fresh run so that no stale file survives (a resumed run keeps them until its own
   !> replace them).
-  character(len=*), parameter :: output_files(11) = &
+  character(len=*), parameter :: output_files(12) = &
     [character(len=16) :: 'summary.json', 'series.csv', 'particles.csv', 'case.nml', &
-     'profile.csv', 'checkpoint.bin', 'snapshot_*.vtk', 'diameter.png', 'handoff.png', &
-     'figure6.png', 'figure6.pdf']
+     'profile.csv', 'checkpoint.bin', 'snapshot_*.vtk', 'diameter.png', 'profile.png', &
+     'handoff.png', 'figure6.png', 'figure6.pdf']
 
 contains
 

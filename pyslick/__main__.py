@@ -83,12 +83,13 @@ def command_run(args: argparse.Namespace) -> int:
 
 
 def command_plot(args: argparse.Namespace) -> int:
-    from .plot import plot_diameter
+    from .plot import plot_diameter, plot_profile
     from .result import load_result
 
     results = [load_result(directory) for directory in args.runs]
-    output = Path(args.output) if args.output else results[0].directory / "diameter.png"
-    plot_diameter(results, path=output)
+    name = "profile.png" if args.profile else "diameter.png"
+    output = Path(args.output) if args.output else results[0].directory / name
+    (plot_profile if args.profile else plot_diameter)(results, path=output)
     print(f"pyslick: figure written to {output}")
     return 0
 
@@ -214,10 +215,13 @@ def parser() -> argparse.ArgumentParser:
                      help="also draw D(t) against Fay into RUN_DIR/diameter.png")
     run.set_defaults(handler=command_run)
 
-    plot = commands.add_parser("plot", help="draw D(t) against Fay from stored runs")
+    plot = commands.add_parser("plot", help="draw D(t) against Fay, or the oil's thickness "
+                               "profile, from stored runs")
     plot.add_argument("runs", nargs="+", help="run directories, e.g. runs/cr092")
+    plot.add_argument("--profile", action="store_true",
+                      help="the thickness profile h(x) at each time profile.csv holds")
     plot.add_argument("-o", "--output", help="figure file (PNG, PDF, ...); default "
-                      "FIRST_RUN/diameter.png")
+                      "FIRST_RUN/diameter.png (FIRST_RUN/profile.png with --profile)")
     plot.set_defaults(handler=command_plot)
 
     def parallel(command: argparse.ArgumentParser) -> None:

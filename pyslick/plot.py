@@ -70,6 +70,46 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
     return ax
 
 
+def plot_profile(results: Sequence[Result], ax=None, path: str | os.PathLike[str] | None = None):
+    """The oil's thickness profile h(x) (m against m, from profile.csv) of each result at
+    each time it was written, with the extent's threshold: the extent is the width over
+    which h exceeds it. Draws on `ax` (a new figure when None); saves to `path` when
+    given. Returns the axes."""
+    import matplotlib
+
+    if ax is None and path is not None:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+    colours = plt.get_cmap("viridis")
+    styles = ["-", "--", "-.", ":"]
+    for k, result in enumerate(results):
+        profile = result.profile()
+        times = np.unique(profile["time"])
+        for n, time in enumerate(times):
+            rows = profile["time"] == time
+            label = f"t = {time:.3g} s" + (f", {result.name}" if len(results) > 1 else "")
+            ax.step(profile["x"][rows], profile["thickness"][rows], where="mid",
+                    ls=styles[k % len(styles)], lw=1.2,
+                    color=colours(n / max(1, len(times) - 1)), label=label)
+    threshold = results[0].summary["case_values"]["extent_threshold"]
+    ax.axhline(threshold, color="0.4", lw=0.8, ls=":")
+    ax.annotate(f"extent threshold, {100 * threshold:.3g} cm", (0.99, threshold),
+                xycoords=("axes fraction", "data"), xytext=(0, 3),
+                textcoords="offset points", ha="right", fontsize=7, color="0.35")
+    ax.set_title("Oil thickness profile")
+    ax.set_xlabel("$x$ (m)")
+    ax.set_ylabel("oil thickness $h$ (m)")
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.legend(fontsize=7, ncol=2 if len(ax.lines) > 8 else 1)
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        ax.figure.savefig(path, dpi=150)
+    return ax
+
+
 def plot_models(results: dict[str, Result], path: str | os.PathLike[str]):
     """D(t) of several models (label -> result) against Fay's planar and axisymmetric
     gravity-inertial laws, with the floating slick's extent, saved to `path`."""

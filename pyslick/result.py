@@ -103,6 +103,13 @@ class Result:
 
         return plot_diameter([self], ax=ax, path=path)
 
+    def plot_profile(self, ax=None, path: str | os.PathLike[str] | None = None):
+        """The oil's thickness profile h(x) at each time profile.csv holds; see
+        pyslick.plot.plot_profile."""
+        from .plot import plot_profile
+
+        return plot_profile([self], ax=ax, path=path)
+
 
 def _read_columns(path: Path) -> tuple[list[str], np.ndarray]:
     with path.open(newline="") as stream:

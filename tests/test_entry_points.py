@@ -145,6 +145,28 @@ def test_plot_command_draws_from_stored_results(executable, small_case, tmp_path
     assert figure.stat().st_size > 10_000
 
 
+def test_the_thickness_profile_is_drawn_from_profile_csv(executable, small_case, tmp_path):
+    text = small_case.read_text().replace("&output", "&output\n  profile_every = 50")
+    case = write_case(tmp_path, text, "small.nml")
+    assert run_executable(executable, case, tmp_path).returncode == 0
+    directory = tmp_path / "runs" / "small"
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "plot", "--profile",
+                                str(directory)], capture_output=True, text=True)
+    assert completed.returncode == 0, completed.stderr
+    assert (directory / "profile.png").stat().st_size > 10_000
+    # One curve per time profile.csv holds, each the file's thickness in its bins.
+    result = pyslick.load_result(directory)
+    profile = result.profile()
+    times = np.unique(profile["time"])
+    assert len(times) >= 3
+    curves = [line for line in result.plot_profile().lines if line.get_label().startswith("t =")]
+    assert len(curves) == len(times)
+    for curve, time in zip(curves, times):
+        rows = profile["time"] == time
+        np.testing.assert_array_equal(curve.get_xdata(), profile["x"][rows])
+        np.testing.assert_array_equal(curve.get_ydata(), profile["thickness"][rows])
+
+
 def test_column_against_a_side_wall(executable, tmp_path):
     from conftest import CASES
     text = (CASES / "wall_column.nml").read_text().replace(
@@ -261,7 +283,7 @@ def test_executable_and_python_print_the_same_summary(executable, small_case, tm
 def test_a_fresh_run_leaves_no_stale_file(executable, small_case, tmp_path):
     directory = tmp_path / "runs" / "small"
     directory.mkdir(parents=True)
-    stale = ["figure6.png", "figure6.pdf", "diameter.png", "handoff.png", "checkpoint.bin",
+    stale = ["figure6.png", "figure6.pdf", "diameter.png", "profile.png", "handoff.png", "checkpoint.bin",
              "snapshot_0000100.vtk", "profile.csv"]
     for name in stale + ["notes.txt"]:
         (directory / name).write_text("old")
