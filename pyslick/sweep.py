@@ -71,9 +71,9 @@ def _plain(namelist) -> dict:
             for group, values in namelist.items()}
 
 
-def _run_one(groups: dict, name: str, source: str | None, threads: int) -> str:
+def run_one(groups: dict, name: str, source: str | None, threads: int) -> str:
     """Worker: run one case in this process on `threads` threads; its run directory.
-    A run that left a checkpoint (an interrupted sweep) goes on from it."""
+    A run that left a checkpoint (an interrupted sweep or validation) goes on from it."""
     from .errors import CaseError
     from .runner import run
 
@@ -145,7 +145,7 @@ def _execute(pending: list[tuple[float, Case]], workers: int | None,
     jobs = [(cr, (dict(c.groups), c.name, str(c.source) if c.source else None, threads))
             for cr, c in pending]
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        futures = {pool.submit(_run_one, *arguments): cr for cr, arguments in jobs}
+        futures = {pool.submit(run_one, *arguments): cr for cr, arguments in jobs}
         for future in as_completed(futures):
             future.result()
             yield futures[future]
@@ -160,7 +160,7 @@ def _dask_submitter(address: str) -> Callable:
         except (OSError, TimeoutError) as error:
             raise _no_scheduler(address, error) from None
         with client:
-            futures = {client.submit(_run_one, *arguments, pure=False): cr
+            futures = {client.submit(run_one, *arguments, pure=False): cr
                        for cr, arguments in jobs}
             for future in dask_completed(futures):
                 future.result()

@@ -103,25 +103,11 @@ def case_of(run: Run, output_root: Path) -> Case:
                         progress=False, checkpoint_every=5000, **overrides)
 
 
-def _run_one(groups: dict, name: str, threads: int) -> str:
-    from .errors import CaseError
-    from .runner import run
-
-    case = Case(groups, name=name, source=CASE)
-    directory = Path(groups["output"]["output_root"]) / name
-    if (directory / "checkpoint.bin").is_file():
-        try:
-            return str(run(case, quiet=True, threads=threads, resume=True).directory)
-        except CaseError:
-            pass  # a checkpoint of another case: start afresh
-    return str(run(case, quiet=True, threads=threads).directory)
-
-
 def run_studies(output_root: Path = ROOT / "runs", workers: int = 2,
                 long: bool = False) -> dict[str, Result]:
     """Run (or reuse) every run, the long ones only if `long`; name -> Result of every
     finished run (a long run not yet finished is left out)."""
-    from .sweep import is_finished
+    from .sweep import is_finished, run_one
 
     every = {run.name: run for run in runs()}
     cases = {name: case_of(run, output_root) for name, run in every.items()}
@@ -133,7 +119,8 @@ def run_studies(output_root: Path = ROOT / "runs", workers: int = 2,
         # The cores shared among the runs at once; the results do not depend on it.
         threads = max(1, (os.cpu_count() or 1) // workers)
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(_run_one, dict(cases[name].groups), name, threads): name
+            futures = {pool.submit(run_one, dict(cases[name].groups), name, str(CASE),
+                                   threads): name
                        for name in todo}
             for future in as_completed(futures):
                 print(f"validation: {futures[future]} finished", flush=True)

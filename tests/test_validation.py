@@ -100,7 +100,7 @@ def test_runs_of_hours_run_only_when_asked(monkeypatch, tmp_path, long):
         def __exit__(self, *exc):
             return False
 
-        def submit(self, function, groups, name, threads):
+        def submit(self, function, groups, name, source, threads):
             submitted.append(name)
             raise SystemExit("stop here: the schedule is what this test checks")
 
