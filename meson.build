@@ -86,7 +86,9 @@ foreach extension : [['_slick', 'fortran/slick_api.f90'], ['_probes', 'fortran/s
               '--build-dir', '@OUTDIR@'])
   py.extension_module(extension[0],
     wrappers, incdir_f2py / 'fortranobject.c',
-    include_directories: include_directories(incdir_f2py),
+    # As a flag, not include_directories(): a venv inside the source tree (/.venv/) puts
+    # numpy's headers there, and meson refuses absolute paths into the source tree.
+    c_args: ['-I' + incdir_f2py],
     link_with: solver,
     dependencies: [numpy_dep, openmp],
     install: true,
