@@ -105,6 +105,7 @@ py.install_sources(
   'pyslick/paper.py',
   'pyslick/sweep.py',
   'pyslick/calibrate.py',
+  'pyslick/circular.py',
   'pyslick/handoff.py',
   'pyslick/oils.py',
   'pyslick/result.py',

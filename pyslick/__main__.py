@@ -1,9 +1,10 @@
 """pyslick's command line.
 
 Commands: run (one case), plot (D(t) of stored runs), sweep (one case over several CR
-values), paper (the paper's tables and figures, with the floating slick), calibrate (the
-CR matching a target), handoff (Fay's later regimes after a run), validate (the floating
-slick's studies), oils (the oil presets), check (a case file without running it).
+values), paper (the paper's tables and figures, with the floating and circular slicks),
+calibrate (the CR matching a target), handoff (Fay's later regimes after a run), validate
+(the floating and circular slicks' studies), oils (the oil presets), check (a case file
+without running it).
 `python -m pyslick COMMAND --help` tells each one's arguments.
 """
 
@@ -129,8 +130,8 @@ def command_sweep(args: argparse.Namespace) -> int:
 
 def command_paper(args: argparse.Namespace) -> int:
     """Both gravity models of the rigid plane over the paper's CR values, and the floating
-    slick: every table and figure."""
-    from .sweep import floating_run, sweep, write_model_comparison
+    and circular slicks: every table and figure."""
+    from .sweep import slick_run, sweep, write_model_comparison
 
     outcomes = {}
     for gravity in ("full", "reduced"):
@@ -142,8 +143,9 @@ def command_paper(args: argparse.Namespace) -> int:
         print((outcome.directory / "table2.md").read_text())
         print((outcome.directory / "table3.md").read_text())
         print("pyslick: wrote " + ", ".join(str(path) for path in outcome.files) + "\n")
-    floating = floating_run(args.output_root)
-    files = write_model_comparison(outcomes["full"], outcomes["reduced"], floating,
+    floating = slick_run("floating", args.output_root)
+    circular = slick_run("circular", args.output_root)
+    files = write_model_comparison(outcomes["full"], outcomes["reduced"], floating, circular,
                                    Path(args.output_root) / "paper-models")
     print(files[1].read_text())
     print("pyslick: wrote " + ", ".join(str(path) for path in files))
@@ -151,10 +153,11 @@ def command_paper(args: argparse.Namespace) -> int:
 
 
 def command_validate(args: argparse.Namespace) -> int:
-    """The floating slick's studies and docs/validation.md."""
+    """The floating and circular slicks' studies and docs/validation.md."""
     from .validation import validate
 
-    path = validate(Path(args.output_root), workers=args.workers, long=args.long)
+    path = validate(Path(args.output_root), workers=args.workers, long=args.long,
+                    study=args.study)
     print(f"pyslick: wrote {path}")
     return 0
 
@@ -243,7 +246,7 @@ def parser() -> argparse.ArgumentParser:
 
     paper = commands.add_parser("paper", help="the paper's results: the CR sweep on the "
                                 "rigid plane under full and reduced gravity, the floating "
-                                "slick beside them, every table and figure")
+                                "and circular slicks beside them, every table and figure")
     paper.add_argument("case", nargs="?", default="cases/cr092.nml",
                        help="the rigid-plane case (default: cases/cr092.nml)")
     parallel(paper)
@@ -270,15 +273,20 @@ def parser() -> argparse.ArgumentParser:
     handoff.add_argument("-o", "--output", help="figure (default RUN/handoff.png)")
     handoff.set_defaults(handler=command_handoff)
 
-    validate = commands.add_parser("validate", help="the floating slick against Fay's laws, "
-                                   "convergence and conservation: runs its studies "
-                                   "(hours; finished runs are reused) and writes "
+    from .validation import SECTIONS
+
+    validate = commands.add_parser("validate", help="the floating and circular slicks against "
+                                   "Fay's laws, convergence and conservation: runs their "
+                                   "studies (hours; finished runs are reused) and writes "
                                    "docs/validation.md")
+    validate.add_argument("--study", choices=(*SECTIONS, "all"), default="all",
+                          help="which study's runs and section (default all; the others' "
+                          "sections are kept)")
     validate.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
     validate.add_argument("--workers", type=int, default=2,
                           help="runs at once, sharing the cores (default 2)")
     validate.add_argument("--long", action="store_true",
-                          help="also the runs of hours (the dx = 0.01 m resolution run); "
+                          help="also the runs of hours (the dx = 0.01 m resolution runs); "
                           "without it the document uses them only once they have finished")
     validate.set_defaults(handler=command_validate)
 

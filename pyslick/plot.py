@@ -112,7 +112,7 @@ def plot_profile(results: Sequence[Result], ax=None, path: str | os.PathLike[str
 
 def plot_models(results: dict[str, Result], path: str | os.PathLike[str]):
     """D(t) of several models (label -> result) against Fay's planar and axisymmetric
-    gravity-inertial laws, with the floating slick's extent, saved to `path`."""
+    gravity-inertial laws, with the extent of each slick on moving water, saved to `path`."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -138,7 +138,7 @@ def plot_models(results: dict[str, Result], path: str | os.PathLike[str]):
                                                  axisymmetric=axisymmetric), style, label=name)
     ax.set_xlabel("time $t$ (s)")
     ax.set_ylabel("slick diameter $D$ (m)")
-    ax.set_title("Three models of the paper's spill against Fay's laws")
+    ax.set_title("Models of the paper's spill against Fay's laws")
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=8)
     Path(path).parent.mkdir(parents=True, exist_ok=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -116,6 +117,32 @@ def _read_columns(path: Path) -> tuple[list[str], np.ndarray]:
         header = next(csv.reader(stream))
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return header, data
+
+
+_VTK_NUMBER = re.compile(r"[-+]?\d+\.\d+E[-+]\d+")
+
+
+def read_snapshot(path: str | os.PathLike[str]) -> tuple[float, np.ndarray, dict[str, np.ndarray]]:
+    """(time in s, positions (n, 3) in m, fields by name) of one of a run's VTK snapshots
+    (snapshot_<step>.vtk: velocity in m/s, density in kg/m3, pressure in Pa, phase)."""
+    lines = Path(path).read_text().splitlines()
+    time = float(re.search(r"t =\s*(\S+)", lines[1]).group(1))
+    count = int(lines[4].split()[1])
+    points = np.array([[float(v) for v in _VTK_NUMBER.findall(line)]
+                       for line in lines[5:5 + count]])
+    fields, k = {}, 5 + count
+    while k < len(lines):
+        words = lines[k].split()
+        if words and words[0] == "VECTORS":
+            fields[words[1]] = np.array([[float(v) for v in _VTK_NUMBER.findall(line)]
+                                         for line in lines[k + 1:k + 1 + count]])
+            k += 1 + count
+        elif words and words[0] == "SCALARS":
+            fields[words[1]] = np.array([float(v) for v in lines[k + 2:k + 2 + count]])
+            k += 2 + count
+        else:
+            k += 1
+    return time, points, fields
 
 
 def load_result(directory: str | os.PathLike[str]) -> Result:

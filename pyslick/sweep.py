@@ -333,32 +333,39 @@ def write_outputs(outcome: SweepResult) -> list[Path]:
     return files
 
 
-def floating_run(output_root: str | os.PathLike[str] = "runs", threads: int | None = None,
-                 case: str | os.PathLike[str] | None = None) -> Result:
-    """The floating slick (cases/floating.nml) to t_f of Eq. 10, in
-    ``<output_root>/paper-floating/``, reused when finished. CR acts only where a
+#: The slicks the paper workflow runs to t_f beside the rigid plane: name -> what it is.
+SLICKS = {"floating": "the oil on moving water, a 2D section (cases/floating.nml)",
+          "circular": "the same spill as a circular slick, axisymmetric (cases/circular.nml)"}
+
+
+def slick_run(name: str, output_root: str | os.PathLike[str] = "runs",
+              threads: int | None = None, case: str | os.PathLike[str] | None = None) -> Result:
+    """The slick `name` of SLICKS (cases/<name>.nml, or `case`) to t_f of Eq. 10, in
+    ``<output_root>/paper-<name>/<name>/``, reused when finished. CR acts only where a
     particle meets a plane, the tank's walls and bottom, which wall particles keep the
     fluid from and which the slick does not reach by t_f: one run serves every CR."""
     from . import fay
     from .runner import run
 
-    source = Path(case) if case else Path(__file__).resolve().parent.parent / "cases" / "floating.nml"
+    if name not in SLICKS:
+        raise ValueError(f"slick_run: name must be one of {', '.join(SLICKS)}, not {name!r}")
+    source = Path(case) if case else Path(__file__).resolve().parent.parent / "cases" / f"{name}.nml"
     base = Case.load(source)
     t_f = fay.phase_end_time(base.get("column_height", 1.0), base.get("oil_density", 850.0),
                              base.get("water_density", 1000.0))
-    one = base.replace(run_name="floating", output_root=str(Path(output_root) / "paper-floating"),
+    one = base.replace(run_name=name, output_root=str(Path(output_root) / f"paper-{name}"),
                        end_time=round(t_f, 4), progress=False)
-    directory = Path(output_root) / "paper-floating" / "floating"
+    directory = Path(output_root) / f"paper-{name}" / name
     if is_finished(one, directory):
         return load_result(directory)
     return run(one, quiet=True, threads=threads)
 
 
 def write_model_comparison(full: SweepResult, reduced: SweepResult, floating: Result,
-                           directory: Path) -> list[Path]:
-    """Table 2 of the three models (the rigid plane under full and reduced gravity, the
-    floating slick) against Fay's planar and axisymmetric laws and the paper, and Figure 6
-    of the three at CR = 0.92."""
+                           circular: Result, directory: Path) -> list[Path]:
+    """Table 2 of the four models (the rigid plane under full and reduced gravity, the
+    floating slick, the circular slick) against Fay's planar and axisymmetric laws and the
+    paper, and Figure 6 of the four at CR = 0.92."""
     from . import fay
     from .plot import plot_models
 
@@ -376,28 +383,33 @@ def write_model_comparison(full: SweepResult, reduced: SweepResult, floating: Re
                      "reduced_m": reduced.results[cr].diameter_final,
                      "floating_m": floating.diameter_final,
                      "floating_extent_m": floating.extent_final,
+                     "circular_m": circular.diameter_final,
+                     "circular_extent_m": circular.extent_final,
                      "fay_planar_m": planar, "fay_axisymmetric_m": floating.fay_diameter_final,
                      "paper_D_SPH_m": quoted[0], "paper_D_Fay_m": quoted[1]})
     headers = {"CR": "CR", "full_m": "rigid plane, full g (m)",
                "reduced_m": "rigid plane, reduced g (m)", "floating_m": "floating: D (m)",
-               "floating_extent_m": "floating: extent (m)", "fay_planar_m": "Fay planar (m)",
+               "floating_extent_m": "floating: extent (m)", "circular_m": "circular: D (m)",
+               "circular_extent_m": "circular: extent (m)", "fay_planar_m": "Fay planar (m)",
                "fay_axisymmetric_m": "Fay axisymmetric (m)", "paper_D_SPH_m": "paper: D SPH (m)",
                "paper_D_Fay_m": "paper: D Fay (m)"}
     files = [_write_csv(directory / "table2.csv", rows)]
     (directory / "table2.md").write_text(
-        f"Table 2 with the three models: D(t_f), t_f = {t_f:.4f} s (g' = {delta * values['gravity']:.4f} m/s2)\n\n"
+        f"Table 2 with the four models: D(t_f), t_f = {t_f:.4f} s (g' = {delta * values['gravity']:.4f} m/s2)\n\n"
         + markdown_table(rows, headers)
         + "\nThe rigid-plane models are the paper's method; the floating slick (the oil on "
-          "moving water, cases/floating.nml) is one run: CR acts only at the tank's walls "
-          "and bottom, which the slick does not reach by t_f. Fay planar is the law of a "
-          "2D section (k1 = 1.5, A = 1 m2 per m); Fay axisymmetric the paper's comparison "
-          "(k1 = 1.14, V = pi/4 m3). "
+          "moving water, cases/floating.nml) and the circular slick (the same spill "
+          "spreading as a circle, cases/circular.nml) are one run each: CR acts only at "
+          "the tank's walls and bottom, which the slicks do not reach by t_f. Fay planar "
+          "is the law of a 2D section (k1 = 1.5, A = 1 m2 per m), to set against the "
+          "floating slick; Fay axisymmetric the paper's comparison (k1 = 1.14, V = pi/4 "
+          "m3), to set against the circular slick. "
           + paper.FAY_NOTE.format(fay=paper.project_fay_diameter()) + "\n")
     files.append(directory / "table2.md")
     for suffix in ("png", "pdf"):
         path = directory / f"figure6.{suffix}"
         plot_models({"rigid plane, full g": full.results[max(full.results)],
                      "rigid plane, reduced g": reduced.results[max(reduced.results)],
-                     "floating": floating}, path)
+                     "floating": floating, "circular": circular}, path)
         files.append(path)
     return files

@@ -1,5 +1,6 @@
 """The floating slick against physics: ``python -m pyslick validate`` runs the studies of
-cases/floating.nml and writes docs/validation.md with its figures.
+cases/floating.nml and writes its section of docs/validation.md with its figures (the
+circular slick's studies and section are pyslick.circular's).
 
 Each study is a set of runs of the floating slick with some case variables changed; runs
 go to ``<output_root>/validation/<run>/`` and a run whose directory already holds a
@@ -148,24 +149,27 @@ class Spill:
 
     t_f: float            #: s, Eq. 10
     reduced: float        #: m/s2, g' = g (rho_w - rho_o) / rho_w
-    area: float           #: m2 per m, the whole slick's oil (both halves)
+    area: float           #: m2 per m, the whole slick's oil (both halves; a planar run's)
     volume: float         #: m3, the cylinder whose section is the column
     half: bool            #: run by halves
+    oil: float            #: the oil the run has at rest density: m2 per m, or m3 of rings
 
 
 def spill_of(result: Result) -> Spill:
     values = result.summary["case_values"]
     oil = result.particles["phase"] == 1
     half = bool(values["symmetry"])
-    # The oil's area at rest density (masses are constant; the lattice may round the
-    # column's half up: this is the oil the run has).
-    area = float(np.sum(result.particles["mass"][oil]) / values["oil_density"]) * (2 if half else 1)
+    rings = values.get("geometry", "planar") == "axisymmetric"
+    # The oil at rest density (masses are constant; the lattice may round the column's
+    # half up: this is the oil the run has). A circular slick's masses are its rings'.
+    at_rest = float(np.sum(result.particles["mass"][oil]) / values["oil_density"])
+    area = at_rest * (2 if half else 1) if not rings else float("nan")
     delta = fay.buoyancy_fraction(values["oil_density"], values["water_density"])
     return Spill(t_f=fay.phase_end_time(values["column_height"], values["oil_density"],
                                         values["water_density"], values["gravity"]),
                  reduced=values["gravity"] * delta, area=area,
                  volume=fay.cylinder_volume(values["column_width"], values["column_height"]),
-                 half=half)
+                 half=half, oil=at_rest if rings else area)
 
 
 @dataclass
@@ -174,16 +178,18 @@ class Fit:
     exponent_diameter: float
     k1_extent: float
     k1_diameter: float
-    window: tuple[float, float]   #: in t_f
+    window: tuple[float, float]   #: in t_f, as far as the run reached
 
 
-def fit(result: Result, window: tuple[float, float] = FIT_WINDOW) -> Fit:
+def fit(result: Result, window: tuple[float, float] = FIT_WINDOW, axisymmetric: bool = False) -> Fit:
     """Exponents of D(t) and of the extent and Fay's k1 fitted to them over `window`
-    (in t_f, up to the end of the run): l = D/2 = k1 (g' A t^2)^(1/3) by least squares."""
+    (in t_f, up to the end of the run) by least squares: l = D/2 = k1 (g' A t^2)^(1/3)
+    with A the run's oil, or, `axisymmetric`, k1 (g' V t^2)^(1/4) with V its rings'."""
     spill = spill_of(result)
     t = result.time
     inside = (t >= window[0] * spill.t_f) & (t <= window[1] * spill.t_f * (1 + 1e-9))
-    scale = (spill.reduced * spill.area * t[inside] ** 2) ** (1 / 3)
+    power = 0.25 if axisymmetric else 1 / 3
+    scale = (spill.reduced * spill.oil * t[inside] ** 2) ** power
     values = []
     for series in (result.extent, result.diameter):
         half_length = series[inside] / 2
@@ -268,11 +274,45 @@ def fay_axisymmetric(spill: Spill, t: np.ndarray) -> np.ndarray:
                                                       * np.asarray(t) ** 2) ** 0.25
 
 
+#: The studies docs/validation.md has, each its own section, in the document's order:
+#: name -> what it validates.
+SECTIONS = {"floating": "the floating slick (cases/floating.nml)",
+            "circular": "the circular slick (cases/circular.nml, pyslick.circular)"}
+_MARK = "<!-- pyslick validate --study {} -->"
+
+
 def write_document(results: dict[str, Result], path: Path = ROOT / "docs" / "validation.md") -> Path:
-    """docs/validation.md and its figures from the results of every study."""
-    lines = _document(results, path.parent)
-    path.write_text("\n".join(lines) + "\n")
+    """docs/validation.md's floating-slick section and its figures from the results of
+    every study (the other sections are kept as they are)."""
+    return write_section("floating", _document(results, path.parent), path)
+
+
+def write_section(study: str, lines: list[str], path: Path = ROOT / "docs" / "validation.md") -> Path:
+    """Put `lines` in `path` as the section of `study` (SECTIONS), keeping the others: each
+    study's runs are hours of their own, and a validation of one does not redo the other.
+    A document written before sections existed is the floating slick's section."""
+    if study not in SECTIONS:
+        raise ValueError(f"validation: study must be one of {', '.join(SECTIONS)}, not {study!r}")
+    sections = read_sections(path) if path.is_file() else {}
+    sections[study] = "\n".join(lines).rstrip("\n") + "\n"
+    text = "\n".join(_MARK.format(name) + "\n\n" + sections[name]
+                     for name in SECTIONS if name in sections)
+    path.write_text(text)
     return path
+
+
+def read_sections(path: Path) -> dict[str, str]:
+    """study -> its section's text, of a document write_section wrote."""
+    text = path.read_text()
+    marks = [(text.find(_MARK.format(name)), name) for name in SECTIONS]
+    marks = sorted((at, name) for at, name in marks if at >= 0)
+    if not marks:
+        return {"floating": text}
+    out = {}
+    for k, (at, name) in enumerate(marks):
+        end = marks[k + 1][0] if k + 1 < len(marks) else len(text)
+        out[name] = text[at + len(_MARK.format(name)):end].strip("\n") + "\n"
+    return out
 
 
 def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C901
@@ -346,7 +386,7 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
                   f"({100 * (main_fit.k1_extent / planar_k1(froude) - 1):+.1f} %).", "",
                   "![The thickness profile against the similarity shape](validation_profile.png)",
                   ""]
-        _plot_profile(main, spill, froude, figures / "validation_profile.png")
+        plot_profile_against(main, froude, similarity_shape, figures / "validation_profile.png")
 
     lines += _late(results)
     lines += _convergence(results)
@@ -586,29 +626,29 @@ def _plot_spread(results, spill, path):
     plt.close(figure)
 
 
-def _plot_profile(result, spill, froude, path):
+def plot_profile_against(result: Result, froude: float, shape, path: Path,
+                         coordinate: str = "x") -> None:
+    """Each profile in the fit window as h / h_N against `coordinate` / l (h_N its own
+    front's), with the similarity shape `shape(froude, xi)`, saved to `path`."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    spill = spill_of(result)
     profile = result.profile()
     centre = result.summary["case_values"]["spread_centre"]
     figure, axis = plt.subplots(figsize=(6, 4))
-    for time in np.unique(profile["time"]):
-        if time < FIT_WINDOW[0] * spill.t_f:
-            continue
-        rows = profile["time"] == time
-        half_length = float(np.interp(time, result.time, result.extent)) / 2
-        fronts_now = [f for f in fronts(result) if f.time == time]
-        if not fronts_now:
-            continue
+    for front in fronts(result):
+        rows = profile["time"] == front.time
+        half_length = float(np.interp(front.time, result.time, result.extent)) / 2
         xi = np.abs(profile["x"][rows] - centre) / half_length
-        axis.plot(xi, profile["thickness"][rows] / fronts_now[0].thickness, ".", ms=3,
-                  label=f"t = {time / spill.t_f:.1f} t_f")
+        axis.plot(xi, profile["thickness"][rows] / front.thickness, ".", ms=3,
+                  label=f"t = {front.time / spill.t_f:.1f} t_f")
     xi = np.linspace(0, 1, 50)
-    axis.plot(xi, similarity_shape(froude, xi), "k", label=f"similarity, Fr = {froude:.2f}")
-    axis.set_xlabel("x / l")
+    if math.isfinite(froude):
+        axis.plot(xi, shape(froude, xi), "k", label=f"similarity, Fr = {froude:.2f}")
+    axis.set_xlabel(f"{coordinate} / l")
     axis.set_ylabel("h / h_N")
     axis.set_xlim(0, 1.2)
     axis.legend(fontsize=7)
@@ -617,10 +657,21 @@ def _plot_profile(result, spill, froude, path):
     plt.close(figure)
 
 
-def validate(output_root: Path = ROOT / "runs", workers: int = 2, long: bool = False) -> Path:
-    """Run (or reuse) every study (the runs of hours too if `long`) and write
-    docs/validation.md; its path."""
-    return write_document(run_studies(output_root, workers, long))
+def validate(output_root: Path = ROOT / "runs", workers: int = 2, long: bool = False,
+             study: str = "all") -> Path:
+    """Run (or reuse) the studies of `study` (a name of SECTIONS, or all; the runs of hours
+    too if `long`) and write their sections of docs/validation.md; its path."""
+    if study not in (*SECTIONS, "all"):
+        raise ValueError(f"validation: study must be one of {', '.join(SECTIONS)} or all, not {study!r}")
+    path = ROOT / "docs" / "validation.md"
+    if study in ("floating", "all"):
+        write_document(run_studies(output_root, workers, long), path)
+    if study in ("circular", "all"):
+        from . import circular
+
+        write_section("circular", circular.section(circular.run_studies(output_root, long),
+                                                   path.parent), path)
+    return path
 
 
 def main() -> None:  # pragma: no cover - the command line

@@ -83,6 +83,31 @@ def test_continuity_is_the_divergence_in_cylindrical_coordinates(probes, tmp_pat
     assert np.all(np.abs(drho[: r.size][first] - expected) < 0.02 * scale)
 
 
+def test_density_diffusion_is_the_cylindrical_laplacian(probes, tmp_path):
+    # At rest and without gravity the rates are the density diffusion's alone, delta h c
+    # times a Laplacian of rho. The cylindrical Laplacian of r^2 is 4 and of z^2 is 2
+    # (the meridian plane's gives 2 for both), so the rates of the two fields stand as 2 to
+    # 1 wherever the support is whole; and the density it moves between rings, each ring's
+    # volume times its rate, sums to zero.
+    case = write_case(tmp_path, CIRCULAR.format(alpha=0.0).replace(
+        "laminar_viscosity = .false.", "laminar_viscosity = .false., density_diffusion = 0.1"))
+    r, z, x, y, phase, density, mass, h = block(columns=20, rows=30, first_column=3)
+    n, slots = r.size, x.size - r.size
+    still = np.zeros(x.size)
+    out = {}
+    for name, field in (("radial", r**2), ("vertical", (z - 1.3) ** 2)):
+        rho = density.copy()
+        rho[:n] = 850.0 * (1 + 1e-3 * field / 0.1**2)
+        drho, _, _ = rates(probes, case, x, y, phase, rho, mass, h, still, still)
+        out[name] = drho[:n]
+        moved = mass[:n] / rho[:n] * drho[:n]
+        assert abs(np.sum(moved)) < 1e-10 * np.sum(np.abs(moved))
+    inner = (z > 1.15) & (z < 1.45) & (r > 0.13) & (r < 0.35)
+    assert np.all(out["vertical"][inner] > 0)
+    ratio = out["radial"][inner] / out["vertical"][inner]
+    assert np.all(np.abs(ratio - 2.0) < 0.1), ratio.min()
+
+
 def test_artificial_viscosity_of_rings_conserves_momentum_and_dissipates(probes, tmp_path):
     # Away from the axis (no images), at rest density and without gravity the rates are
     # Eq. 6's alone: on rings of mass 2 pi r m the forces of a pair are equal and

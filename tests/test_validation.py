@@ -125,8 +125,14 @@ FLOATING_SMALL = """
 """
 
 
-def test_paper_workflow_with_three_models(tmp_path):
-    from pyslick.sweep import floating_run, sweep, write_model_comparison
+CIRCULAR_SMALL = FLOATING_SMALL.replace(
+    "&scene tank_length = 16.0, column_centre = 8.0, spread_centre = 8.0,",
+    "&scene geometry = 'axisymmetric', tank_length = 8.5, column_centre = 0.5, "
+    "spread_centre = 0.5,").replace("eos_b = 2.0e4 /", "eos_b = 2.0e4, variable_smoothing = .false. /")
+
+
+def test_paper_workflow_with_four_models(tmp_path):
+    from pyslick.sweep import slick_run, sweep, write_model_comparison
 
     small = write_case(tmp_path, SMALL_CASE, "small.nml")
     floating_case = write_case(tmp_path, FLOATING_SMALL, "floating.nml")
@@ -134,16 +140,29 @@ def test_paper_workflow_with_three_models(tmp_path):
                  progress=False)
     reduced = sweep(small, (0.7, 0.92), output_root=tmp_path / "runs", name="reduced",
                     workers=1, progress=False, gravity_model="reduced")
-    floating = floating_run(tmp_path / "runs", threads=1, case=floating_case)
+    floating = slick_run("floating", tmp_path / "runs", threads=1, case=floating_case)
     assert floating.time[-1] == pytest.approx(0.8244, abs=1e-3)   # t_f of Eq. 10
-    assert floating_run(tmp_path / "runs", case=floating_case).wall_time == floating.wall_time
-    files = write_model_comparison(full, reduced, floating, tmp_path / "runs" / "models")
+    assert slick_run("floating", tmp_path / "runs", case=floating_case).wall_time == floating.wall_time
+    circular_case = write_case(tmp_path, CIRCULAR_SMALL, "circular.nml")
+    circular = slick_run("circular", tmp_path / "runs", threads=1, case=circular_case)
+    assert circular.summary["case_values"]["geometry"] == "axisymmetric"
+    assert circular.time[-1] == pytest.approx(0.8244, abs=1e-3)
+    assert (tmp_path / "runs" / "paper-circular" / "circular" / "summary.json").is_file()
+    with pytest.raises(ValueError, match="name must be one of floating, circular"):
+        slick_run("square", tmp_path / "runs")
+    files = write_model_comparison(full, reduced, floating, circular, tmp_path / "runs" / "models")
     table = (tmp_path / "runs" / "models" / "table2.md").read_text()
     assert "floating: D (m)" in table and "Fay planar (m)" in table
+    assert "circular: D (m)" in table and "circular: extent (m)" in table
     assert "CR acts only at the tank's walls" in table
     rows = [line for line in table.splitlines() if line.startswith("| 0.")]
     assert len(rows) == 2
     # The planar law at t_f: 2 x 1.5 (A h0)^(1/3) = 3 m for any density (g Delta t_f^2 = h0),
     # here at the run's last step, a fraction of a step past t_f.
-    assert float(rows[0].split("|")[6]) == pytest.approx(3.0, rel=2e-3)
+    cells = rows[0].split("|")
+    assert float(cells[8]) == pytest.approx(3.0, rel=2e-3)
+    # The axisymmetric law at t_f, 2 x 1.14 (g' V t_f^2)^(1/4) = 2.146 m, beside the
+    # circular slick's own D.
+    assert float(cells[9]) == pytest.approx(2.146, rel=2e-3)
+    assert float(cells[6]) == pytest.approx(circular.diameter_final, abs=1e-4)
     assert all(path.is_file() for path in files)

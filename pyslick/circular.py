@@ -1,0 +1,434 @@
+"""The circular slick against physics: ``python -m pyslick validate --study circular`` runs
+the studies of cases/circular.nml and writes their section of docs/validation.md.
+
+The circular slick is the paper's cylinder spreading as a circle, an axisymmetric flow
+run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law is
+Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
+studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, a run of about an
+hour here that runs only with --long), another density ratio and another volume. Every
+figure the section gives is computed here from the stored runs: the exponents and k1 of
+the extent and D, the front's Froude number and the similarity solution's k1 and shape at
+it, the observed order of the dx study, the axis against the bulk from the snapshots, the
+oil's mass and volume.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import fay
+from .case import Case
+from .result import Result, load_result, read_snapshot
+from . import validation
+from .validation import (Fit, Run, fronts, observed_order, plot_profile_against, richardson,
+                         spill_of)
+
+ROOT = Path(__file__).resolve().parent.parent
+CASE = ROOT / "cases" / "circular.nml"
+#: Where Fay's law is compared, in t_f; the 2-5 t_f window is the one every run reaches.
+WINDOW = (2.0, 8.0)
+SHORT_WINDOW = (2.0, 5.0)
+#: The times of the D(t) table, in t_f.
+TABLE_TIMES = (0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0)
+#: The axis and the bulk it is compared with: radii (m) of the moving particles in each.
+AXIS_BAND = (0.0, 0.12)
+BULK_BAND = (0.3, 0.6)
+
+#: The runs: the resolution study of the paper's spill, then another density ratio and
+#: another volume (the 0.5 m column at dx = 0.02 m has as many particles per column
+#: height as the 1 m column at 0.04 m, and is compared with it).
+RUNS = [
+    Run("circular-dx0.04", {"particle_spacing": 0.04}),
+    Run("circular-dx0.02", {"particle_spacing": 0.02}),
+    Run("circular-dx0.01", {"particle_spacing": 0.01}, end_factor=5.0, long=True),
+    Run("circular-oil900-dx0.04", {"particle_spacing": 0.04, "oil_density": 900.0}),
+    Run("circular-column0.5", {"particle_spacing": 0.02, "column_width": 0.5,
+                               "column_height": 0.5, "water_depth": 1.5, "tank_length": 3.5}),
+]
+RESOLUTION = ("circular-dx0.04", "circular-dx0.02", "circular-dx0.01")
+OTHERS = {"circular-oil900-dx0.04": "circular-dx0.04", "circular-column0.5": "circular-dx0.04"}
+
+
+def snapshot_every(spacing: float) -> int:
+    """Steps between snapshots: about one per t_f/2 whatever the spacing (the step goes as
+    dx, the particles as 1/dx^2)."""
+    return int(round(1000 * (0.04 / spacing) ** 2))
+
+
+def case_of(run: Run, output_root: Path) -> Case:
+    """The case of one run: cases/circular.nml with the run's changes, to its end time,
+    with snapshots for the axis and checkpoints to go on from."""
+    base = Case.load(CASE)
+    overrides = dict(run.overrides)
+    height = overrides.get("column_height", base.get("column_height", 1.0))
+    oil = overrides.get("oil_density", base.get("oil_density", 850.0))
+    overrides["end_time"] = round(run.end_factor * fay.phase_end_time(height, oil, 1000.0), 4)
+    spacing = overrides.get("particle_spacing", base.get("particle_spacing"))
+    return base.replace(run_name=run.name, output_root=str(output_root / "validation"),
+                        progress=False, checkpoint_every=5000,
+                        snapshot_every=snapshot_every(spacing), **overrides)
+
+
+def run_studies(output_root: Path = ROOT / "runs", long: bool = False,
+                threads: int | None = None) -> dict[str, Result]:
+    """Run (or reuse) every run, the long one only if `long`, one after the other on
+    `threads` threads; name -> Result of every run that has a result, finished or stopped
+    (a stopped run's series up to its stop are part of what the section reports)."""
+    from .errors import SimulationError
+    from .runner import run
+    from .sweep import is_run_of
+
+    directory = output_root / "validation"
+    out = {}
+    for one in RUNS:
+        case = case_of(one, output_root)
+        stored = directory / one.name
+        if not is_run_of(case, stored):
+            if one.long and not long:
+                continue
+            print(f"validation: running {one.name}", flush=True)
+            try:
+                run(case, quiet=True, threads=threads)
+            except SimulationError:
+                pass   # the run keeps its results to its stop, marked with why
+        out[one.name] = load_result(stored)
+    return out
+
+
+# ---- Analysis. ----
+
+def axisymmetric_k1(froude: float) -> float:
+    """Fay's axisymmetric coefficient of the shallow-water similarity solution whose front
+    moves at u_N = Fr sqrt(g' h_N): l = k1 (g' V t^2)^(1/4), k1^4 = 16 Fr^2 / (pi (4 -
+    Fr^2)) (u = r/(2t); Fr = 1 gives Fay's 1.14, sqrt 2 gives 1.50)."""
+    return (16 * froude**2 / (math.pi * (4 - froude**2))) ** 0.25
+
+
+def axisymmetric_shape(froude: float, xi: np.ndarray) -> np.ndarray:
+    """h / h_N of that solution at r / l = xi: 1 - Fr^2/2 + Fr^2/2 xi^2."""
+    return 1 - froude**2 / 2 + froude**2 / 2 * np.asarray(xi) ** 2
+
+
+def t_f(result: Result) -> float:
+    return spill_of(result).t_f
+
+
+def fay_diameter(result: Result, t: np.ndarray) -> np.ndarray:
+    """Fay's axisymmetric law for the run's oil, 2 x 1.14 (g' V t^2)^(1/4), m."""
+    spill = spill_of(result)
+    return 2 * fay.coefficient("gravity_inertial") * (spill.reduced * spill.oil
+                                                      * np.asarray(t) ** 2) ** 0.25
+
+
+def fit(result: Result, window: tuple[float, float] = WINDOW) -> Fit:
+    """Exponents of the extent and of D, and k1 of l = k1 (g' V t^2)^(1/4) by least
+    squares (V the run's oil), over `window` (t_f) up to the run's end."""
+    return validation.fit(result, window, axisymmetric=True)
+
+
+def reached(result: Result) -> float:
+    """How far the run went, in t_f."""
+    return float(result.time[-1] / t_f(result))
+
+
+def value_at(result: Result, factor: float, series: str = "extent") -> float | None:
+    """The extent (or D) at `factor` t_f, m; None past the run's end."""
+    if factor > reached(result) * (1 + 1e-6):
+        return None
+    return float(np.interp(factor * t_f(result), result.time, getattr(result, series)))
+
+
+def froude(result: Result, window: tuple[float, float] = WINDOW) -> tuple[float, int]:
+    """The front's mean Froude number over the profiles in `window`, and their number."""
+    front = fronts(result, window)
+    if not front:
+        return float("nan"), 0
+    return float(np.mean([f.froude for f in front])), len(front)
+
+
+def shape_misfit(result: Result, window: tuple[float, float] = WINDOW) -> list[tuple[float, float]]:
+    """(t / t_f, rms of h/h_N - the similarity shape at the run's mean Fr over 0.1 < r/l <
+    0.8) of each profile in `window`; h_N of each profile's own front."""
+    spill = spill_of(result)
+    fr, _ = froude(result, window)
+    profile = result.profile()
+    centre = result.summary["case_values"]["spread_centre"]
+    out = []
+    for front in fronts(result, window):
+        rows = profile["time"] == front.time
+        half = float(np.interp(front.time, result.time, result.extent)) / 2
+        xi = np.abs(profile["x"][rows] - centre) / half
+        inside = (xi > 0.1) & (xi < 0.8)
+        misfit = profile["thickness"][rows][inside] / front.thickness \
+            - axisymmetric_shape(fr, xi[inside])
+        out.append((front.time / spill.t_f, float(np.sqrt(np.mean(misfit**2)))))
+    return out
+
+
+@dataclass
+class AxisRow:
+    time: float                 #: t / t_f
+    speed_axis: float           #: m/s, rms speed of the moving particles on the axis
+    speed_bulk: float           #: m/s, and in the bulk
+    density_axis: float         #: rms relative density deviation from the depth's median
+    density_bulk: float
+    oil_depth_axis: float       #: m, the deepest oil on the axis below the water level
+
+
+def axis_rows(result: Result) -> list[AxisRow]:
+    """The axis against the bulk at every snapshot: rms speed, rms density deviation (of
+    each particle from the median density of its phase's bulk particles in its 0.1 m band
+    of depth), and how deep oil reaches on the axis (a jet down the axis carries it
+    there)."""
+    values = result.summary["case_values"]
+    axis, level = values["column_centre"], values["water_depth"]
+    out = []
+    for path in sorted(result.directory.glob("snapshot_*.vtk")):
+        time, points, fields = read_snapshot(path)
+        phase = fields["phase"].astype(int)
+        moving = phase <= 2           # the oil and the water; walls and images after
+        radius = points[:, 0] - axis
+        on_axis = moving & (radius >= AXIS_BAND[0]) & (radius < AXIS_BAND[1])
+        bulk = moving & (radius >= BULK_BAND[0]) & (radius < BULK_BAND[1])
+        speed = np.hypot(*fields["velocity"][:, :2].T)
+        band = np.floor(points[:, 1] / 0.1).astype(int)
+        deviation = np.full(len(radius), np.nan)
+        for one in (1, 2):
+            of_bulk = bulk & (phase == one)
+            for depth in np.unique(band[of_bulk]):
+                reference = np.median(fields["density"][of_bulk & (band == depth)])
+                here = (on_axis | bulk) & (phase == one) & (band == depth)
+                deviation[here] = fields["density"][here] / reference - 1
+        oil = on_axis & (phase == 1)
+        out.append(AxisRow(time / t_f(result), _rms(speed[on_axis]), _rms(speed[bulk]),
+                           _rms(deviation[on_axis]), _rms(deviation[bulk]),
+                           float(level - points[oil, 1].min()) if np.any(oil) else 0.0))
+    return out
+
+
+def _rms(values: np.ndarray) -> float:
+    finite = values[np.isfinite(values)]
+    return float(np.sqrt(np.mean(finite**2))) if finite.size else float("nan")
+
+
+def oil_volume(result: Result) -> tuple[float, float, float]:
+    """The oil's volume at the run's end, the sum of its rings' m / rho, the same at the
+    oil's rest density (what the lattice placed: its mass over rho_o), and the cylinder's
+    pi R^2 H, in m3."""
+    p = result.particles
+    oil = (p["phase"] == 1) & (p["fixed"] == 0)
+    spill = spill_of(result)
+    return float(np.sum(p["mass"][oil] / p["density"][oil])), spill.oil, spill.volume
+
+
+# ---- The section of docs/validation.md. ----
+
+def _cell(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+
+def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C901
+    """The circular slick's section of docs/validation.md from its runs."""
+    base = results["circular-dx0.02"] if "circular-dx0.02" in results else next(iter(results.values()))
+    spill = spill_of(base)
+    lines = [
+        "# The circular slick against physics",
+        "",
+        "Written by `python -m pyslick validate --study circular` from the runs it keeps in "
+        "`runs/validation/` (`--long` adds the dx = 0.01 m run). The circular slick is "
+        "`cases/circular.nml`: the paper's cylinder (1 m across, 1 m high, 850 kg/m3) "
+        "floating in moving water 3 m deep, released at t = 0, spreading over a round tank "
+        "6 m in radius, run in its meridian plane as rings about the axis (docs/model.md, "
+        "\"The circular slick\"). Its law is Fay's axisymmetric one, l = D/2 = k1 (g' V "
+        f"t^2)^(1/4), with V the oil the run has, {spill.oil:.4f} m3 at rest density (the "
+        f"cylinder's {spill.volume:.4f} m3: the lattice rounds the column up, as the planar "
+        f"scene's); t_f = {spill.t_f:.4f} s, g' = {spill.reduced:.4f} m/s2. D and the extent are diameters of the circle (the "
+        "extent where the oil is thicker than 2 cm). Runs that stopped keep their results "
+        "to the stop, and are reported as far as they went.",
+        "",
+        "## Spreading against Fay's axisymmetric law",
+        "",
+        "| run | dx (m) | status | reached (t_f) | "
+        + " | ".join(f"D({t:g} t_f) (m)" for t in TABLE_TIMES) + " |",
+        "|---|---|---|---|" + "---|" * len(TABLE_TIMES),
+    ]
+    fay_row = [float(fay_diameter(base, t * spill.t_f)) for t in TABLE_TIMES]
+    for name in RESOLUTION:
+        if name not in results:
+            continue
+        r = results[name]
+        lines.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | {r.status} | "
+                     f"{reached(r):.2f} | "
+                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in TABLE_TIMES) + " |")
+    nominal = 2 * fay.coefficient("gravity_inertial") * (spill.reduced * spill.volume
+                                                         * spill.t_f**2) ** 0.25
+    lines += ["| Fay, k1 = 1.14 | | | | " + " | ".join(f"{v:.3f}" for v in fay_row) + " |", "",
+              f"Fay's law for the nominal cylinder gives D(t_f) = {nominal:.3f} m (for the run's "
+              f"oil {fay_row[TABLE_TIMES.index(1.0)]:.3f} m).", ""]
+    lines += ["The fits, of the extent and of D, over 2-5 t_f and over 2-8 t_f (as far as the "
+              "run went); the front's Froude number Fr = u_N / sqrt(g' h_N) over the profiles "
+              "from 2 t_f (u_N from the extent's local power law, h_N the head's largest "
+              "thickness), and the k1 of the axisymmetric similarity solution at it, k1^4 = "
+              "16 Fr^2 / (pi (4 - Fr^2)) (derived here from the shallow-water equations with "
+              "u = r/(2t): h/h_N = 1 - Fr^2/2 + (Fr^2/2)(r/l)^2; Fr = 1 gives Fay's 1.14, "
+              "sqrt 2 gives 1.50).", "",
+              "| run | window (t_f) | exponent (extent, D) | k1 (extent, D) | Fr (profiles) | similarity k1 at Fr | k1 of the extent against it |",
+              "|---|---|---|---|---|---|---|"]
+    for name in RESOLUTION:
+        if name not in results:
+            continue
+        r = results[name]
+        # 2-5 t_f, which every run of the study reaches, and 2-8 t_f as far as it went.
+        for window in (SHORT_WINDOW, WINDOW):
+            if window is WINDOW and reached(r) <= SHORT_WINDOW[1] * 1.001:
+                continue
+            f = fit(r, window)
+            fr, count = froude(r, window)
+            similar = axisymmetric_k1(fr) if math.isfinite(fr) else float("nan")
+            lines.append(f"| {name} | {f.window[0]:g}-{f.window[1]:.2f} | {f.exponent_extent:.3f}, "
+                         f"{f.exponent_diameter:.3f} | {f.k1_extent:.3f}, {f.k1_diameter:.3f} | "
+                         f"{_cell(fr)} ({count}) | {_cell(similar)} | "
+                         f"{100 * (f.k1_extent / similar - 1):+.1f} % |")
+    lines += ["", "![D(t) and the extent against Fay's axisymmetric law](circular_spread.png)", ""]
+    _plot_spread(results, figures / "circular_spread.png")
+
+    lines += _convergence(results)
+    lines += _axis(results)
+    lines += _shape(results, figures)
+    lines += _others(results)
+    lines += _conservation(results)
+    return lines
+
+
+def _convergence(results: dict[str, Result]) -> list[str]:
+    lines = ["## Convergence", ""]
+    extents = [value_at(results[n], 5.0) if n in results else None for n in RESOLUTION]
+    rows = ["| run | dx (m) | extent(5 t_f) (m) | change from the coarser | D(5 t_f) (m) |",
+            "|---|---|---|---|---|"]
+    for k, name in enumerate(RESOLUTION):
+        if name not in results:
+            continue
+        r = results[name]
+        change = "-" if k == 0 or extents[k] is None or extents[k - 1] is None \
+            else f"{100 * (extents[k] / extents[k - 1] - 1):+.1f} %"
+        rows.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | "
+                    f"{_cell(extents[k])} | {change} | {_cell(value_at(r, 5.0, 'diameter'))} |")
+    lines += rows + [""]
+    if all(e is not None for e in extents):
+        try:
+            order = observed_order(*extents)
+            limit = richardson(*extents)
+            lines += [f"Observed order of the extent at 5 t_f: {order:.2f}; Richardson's "
+                      f"value {limit:.3f} m, the finest run {100 * (extents[2] / limit - 1):+.1f} % "
+                      "off it.", ""]
+        except (ValueError, ZeroDivisionError):
+            lines += ["The three extents do not converge monotonically: no observed order.", ""]
+    elif "circular-dx0.01" not in results:
+        lines += ["The dx = 0.01 m run is not in this document (`--long` runs it).", ""]
+    return lines
+
+
+def _axis(results: dict[str, Result]) -> list[str]:
+    lines = ["## The axis", "",
+             f"The moving particles on the axis (r < {AXIS_BAND[1]:g} m) against those of "
+             f"the bulk ({BULK_BAND[0]:g} m < r < {BULK_BAND[1]:g} m) at each snapshot: rms "
+             "speed, rms deviation of the density from the median of the bulk's particles of "
+             "the same phase at the same depth (within 0.1 m), and the depth below the water "
+             "level of the deepest oil on the axis (the slick's own thickness there is under "
+             "0.3 m after 2 t_f: oil deeper than that has been carried down).", "",
+             "| run | t / t_f | speed, axis (m/s) | speed, bulk (m/s) | density, axis | density, bulk | deepest oil on the axis (m) |",
+             "|---|---|---|---|---|---|---|"]
+    for name in RESOLUTION:
+        if name not in results:
+            continue
+        for row in axis_rows(results[name]):
+            lines.append(f"| {name} | {row.time:.2f} | {row.speed_axis:.3f} | {row.speed_bulk:.3f} | "
+                         f"{100 * row.density_axis:.2f} % | {100 * row.density_bulk:.2f} % | "
+                         f"{row.oil_depth_axis:.2f} |")
+    return lines + [""]
+
+
+def _shape(results: dict[str, Result], figures: Path) -> list[str]:
+    name = "circular-dx0.02" if "circular-dx0.02" in results else RESOLUTION[0]
+    r = results[name]
+    fr, _ = froude(r)
+    misfit = shape_misfit(r)
+    lines = ["## The thickness profile", "",
+             f"h(r) of {name} against the similarity shape h/h_N = 1 - Fr^2/2 + (Fr^2/2)(r/l)^2 "
+             f"at the run's mean Fr = {_cell(fr)} (h_N each profile's own head): the rms of "
+             "the difference over 0.1 < r/l < 0.8.", "",
+             "| t / t_f | rms of h/h_N - shape |", "|---|---|"]
+    lines += [f"| {t:.2f} | {m:.3f} |" for t, m in misfit]
+    lines += ["", "![The thickness profile against the similarity shape](circular_profile.png)", ""]
+    plot_profile_against(r, fr, axisymmetric_shape, figures / "circular_profile.png", "r")
+    return lines
+
+
+def _others(results: dict[str, Result]) -> list[str]:
+    lines = ["## Another density ratio and another volume", "",
+             "Over 2-5 t_f of each spill's own t_f, against the paper's spill at the same "
+             "particles per column height (dx = 0.04 m).", "",
+             "| run | status | reached (t_f) | exponent of the extent | k1 of the extent | against the paper's spill |",
+             "|---|---|---|---|---|---|"]
+    for name, reference in OTHERS.items():
+        if name not in results or reference not in results:
+            continue
+        f, g = fit(results[name], SHORT_WINDOW), fit(results[reference], SHORT_WINDOW)
+        lines.append(f"| {name} | {results[name].status} | {reached(results[name]):.2f} | "
+                     f"{f.exponent_extent:.3f} | {f.k1_extent:.3f} | "
+                     f"{100 * (f.k1_extent / g.k1_extent - 1):+.1f} % |")
+    return lines + [""]
+
+
+def _conservation(results: dict[str, Result]) -> list[str]:
+    lines = ["## Conservation and cost", "",
+             "Each particle's ring mass is constant and a split halves it exactly, so each "
+             "phase's mass is constant to round-off (tests/test_axisymmetric.py checks 1e-12, "
+             "splits included). The oil's volume at the end, its rings' m / rho, against the "
+             "same at rest density (the oil the lattice placed; the difference is the oil's "
+             "mean compression) and the cylinder's:", "",
+             "| run | oil volume at the end (m3) | at rest density (m3) | compression | cylinder (m3) | time loop (s) | threads | particle-steps/s |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name in RESOLUTION + tuple(OTHERS):
+        if name not in results:
+            continue
+        r = results[name]
+        volume, rest, cylinder = oil_volume(r)
+        lines.append(f"| {name} | {volume:.4f} | {rest:.4f} | {100 * (volume / rest - 1):+.2f} % | "
+                     f"{cylinder:.4f} | {r.summary['loop_time_s']:.0f} | {r.summary['threads']} | "
+                     f"{r.particle_steps_per_second:.3g} |")
+    return lines + [""]
+
+
+def _plot_spread(results: dict[str, Result], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axis = plt.subplots(figsize=(7, 4.5))
+    for name, style in zip(RESOLUTION, (":", "--", "-")):
+        if name not in results:
+            continue
+        r = results[name]
+        label = f"dx = {r.summary['case_values']['particle_spacing']:g} m"
+        axis.plot(r.time / t_f(r), r.extent, style, color="C0", label=f"extent, {label}")
+        axis.plot(r.time / t_f(r), r.diameter, style, color="C1", label=f"D, {label}")
+    any_run = next(iter(results.values()))
+    t = np.linspace(0.1, 8.0, 200) * t_f(any_run)
+    axis.plot(t / t_f(any_run), fay_diameter(any_run, t), color="k",
+              label="Fay, axisymmetric (k1 = 1.14)")
+    axis.axvspan(*WINDOW, color="0.93")
+    axis.set_xscale("log")
+    axis.set_yscale("log")
+    axis.set_xlabel("t / t_f")
+    axis.set_ylabel("slick diameter (m)")
+    axis.set_title("The circular slick")
+    axis.legend(fontsize=7)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)

@@ -1,0 +1,96 @@
+"""The circular slick's validation (pyslick.circular): the axisymmetric similarity solution
+it compares with, its analysis of a run, and its section of docs/validation.md."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import write_case
+import pyslick
+from pyslick import circular, fay, validation
+
+
+@pytest.mark.parametrize("froude", [0.6, 1.0, 1.3])
+def test_the_similarity_solution_solves_the_shallow_water_equations(froude):
+    # l = k1 (g' V t^2)^(1/4), u = r/(2t), h = h_N (1 - Fr^2/2 + (Fr^2/2)(r/l)^2) and the
+    # front at u_N = dl/dt = Fr sqrt(g' h_N): mass h_t + (1/r)(r u h)_r = 0 and momentum
+    # u_t + u u_r + g' h_r = 0 by finite differences, and the volume under h is V.
+    reduced, volume = 1.4715, math.pi / 4
+    k1 = circular.axisymmetric_k1(froude)
+
+    def state(t, r):
+        l = k1 * (reduced * volume * t**2) ** 0.25
+        head = (l / (2 * t)) ** 2 / (froude**2 * reduced)
+        return r / (2 * t), head * circular.axisymmetric_shape(froude, r / l), l
+
+    t, dt, dr = 3.0, 1e-5, 1e-5
+    r = np.linspace(0.1, 0.9, 9) * state(t, 0.0)[2]
+    u, h, l = state(t, r)
+    h_t = (state(t + dt, r)[1] - state(t - dt, r)[1]) / (2 * dt)
+    flux = lambda rr: rr * state(t, rr)[0] * state(t, rr)[1]  # noqa: E731
+    mass = h_t + (flux(r + dr) - flux(r - dr)) / (2 * dr) / r
+    momentum = -r / (2 * t**2) + u / (2 * t) + reduced * (state(t, r + dr)[1] - state(t, r - dr)[1]) / (2 * dr)
+    assert np.max(np.abs(mass)) < 1e-6 * np.max(np.abs(h_t))
+    assert np.max(np.abs(momentum)) < 1e-6 * np.max(r / (2 * t**2))
+    rr = np.linspace(0.0, l, 20001)
+    under = np.trapezoid(2 * np.pi * rr * state(t, rr)[1], rr)
+    assert under == pytest.approx(volume, rel=1e-6)
+
+
+def test_fay_and_the_similarity_coefficients():
+    assert circular.axisymmetric_k1(1.0) == pytest.approx(fay.coefficient("gravity_inertial"), abs=5e-3)
+    assert circular.axisymmetric_k1(math.sqrt(2)) == pytest.approx(1.50, abs=5e-3)
+
+
+def test_sections_of_the_document_are_kept_apart(tmp_path):
+    path = tmp_path / "validation.md"
+    path.write_text("# The floating slick against physics\n\nold text\n")
+    validation.write_section("circular", ["# The circular slick", "", "rings"], path)
+    sections = validation.read_sections(path)
+    assert sections["floating"] == "# The floating slick against physics\n\nold text\n"
+    assert sections["circular"] == "# The circular slick\n\nrings\n"
+    validation.write_section("floating", ["# new floating"], path)
+    sections = validation.read_sections(path)
+    assert sections == {"floating": "# new floating\n", "circular": "# The circular slick\n\nrings\n"}
+    assert path.read_text().index("new floating") < path.read_text().index("rings")
+    with pytest.raises(ValueError, match="study must be one of floating, circular"):
+        validation.write_section("square", [], path)
+
+
+SMALL = """
+&scene geometry = 'axisymmetric', tank_length = 4.5, column_centre = 0.5, spread_centre = 0.5,
+  water = 'moving', water_depth = 1.5, particle_spacing = 0.1, symmetry = .true. /
+&sph pressure_gradient = 'symmetric', renormalise_every = 0, density_diffusion = 0.1,
+  av_alpha = 0.05, eos_b = 2.0e4, variable_smoothing = .false. /
+&time time_step = 0.0, cfl_number = 0.1, end_time = 2.5 /
+&output snapshot_every = 200, profile_every = 200 /
+"""
+
+
+def test_the_analysis_of_a_small_circular_run(tmp_path):
+    case = write_case(tmp_path, SMALL, "circular.nml")
+    result = pyslick.run(pyslick.Case.load(case).replace(output_root=str(tmp_path / "runs")),
+                         quiet=True, threads=1)
+    assert circular.reached(result) == pytest.approx(2.5 / 0.8244, rel=1e-3)
+    # The oil's rings hold the lattice's volume (the cylinder's, rounded up by part of a
+    # row and column), less its small compression.
+    volume, rest, cylinder = circular.oil_volume(result)
+    assert cylinder == pytest.approx(math.pi / 4)
+    assert rest == pytest.approx(cylinder, rel=0.03)
+    assert volume == pytest.approx(rest, rel=0.01)
+    assert validation.spill_of(result).oil == rest
+    rows = circular.axis_rows(result)
+    assert len(rows) == len(list(result.directory.glob("snapshot_*.vtk"))) > 2
+    assert all(math.isfinite(row.speed_axis) and math.isfinite(row.speed_bulk) for row in rows)
+    assert all(0 <= row.density_bulk < 0.05 for row in rows)
+    f = circular.fit(result, (1.0, 3.0))
+    assert 0.2 < f.exponent_extent < 1.2 and 0.3 < f.k1_extent < 2.0
+    assert circular.value_at(result, 5.0) is None
+    lines = circular.section({"circular-dx0.02": result}, tmp_path)
+    text = "\n".join(lines)
+    for heading in ("# The circular slick against physics", "## Convergence", "## The axis",
+                    "## The thickness profile", "## Conservation and cost"):
+        assert heading in text
+    assert (tmp_path / "circular_spread.png").is_file()
+    assert "| circular-dx0.02 | 0.1 | completed | 3.03 |" in text
