@@ -390,8 +390,10 @@ def _conservation(results: dict[str, Result]) -> list[str]:
              "phase's mass is constant to round-off (tests/test_axisymmetric.py checks 1e-12, "
              "splits included). The oil's volume at the end, its rings' m / rho, against the "
              "same at rest density (the oil the lattice placed; the difference is the oil's "
-             "mean compression) and the cylinder's:", "",
-             "| run | oil volume at the end (m3) | at rest density (m3) | compression | cylinder (m3) | time loop (s) | threads | particle-steps/s |",
+             "mean density change) and the cylinder's; and each run's time loop as it ran "
+             "here, the runs one after the other or beside others on two cores (a run's own "
+             "speed on an idle machine is in docs/circular.md):", "",
+             "| run | oil volume at the end (m3) | at rest density (m3) | change | cylinder (m3) | time loop (s) | threads | particle-steps/s |",
              "|---|---|---|---|---|---|---|---|"]
     for name in RESOLUTION + tuple(OTHERS):
         if name not in results:
