@@ -282,7 +282,11 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
         if name not in results:
             continue
         r = results[name]
-        # 2-5 t_f, which every run of the study reaches, and 2-8 t_f as far as it went.
+        # 2-5 t_f and 2-8 t_f as far as the run went (a run stopped before 2.5 t_f has no
+        # fit; one stopped before 5 t_f only the first).
+        if reached(r) < 1.25 * SHORT_WINDOW[0]:
+            lines.append(f"| {name} | stopped at {reached(r):.2f} t_f | - | - | - | - | - |")
+            continue
         for window in (SHORT_WINDOW, WINDOW):
             if window is WINDOW and reached(r) <= SHORT_WINDOW[1] * 1.001:
                 continue
@@ -304,31 +308,46 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
     return lines
 
 
+#: Where the dx study compares the extent, in t_f: at the end of the gravity-inertial
+#: phase and late in the window.
+CONVERGENCE_TIMES = (1.0, 5.0)
+
+
 def _convergence(results: dict[str, Result]) -> list[str]:
-    lines = ["## Convergence", ""]
-    extents = [value_at(results[n], 5.0) if n in results else None for n in RESOLUTION]
-    rows = ["| run | dx (m) | extent(5 t_f) (m) | change from the coarser | D(5 t_f) (m) |",
-            "|---|---|---|---|---|"]
-    for k, name in enumerate(RESOLUTION):
-        if name not in results:
-            continue
+    names = [n for n in RESOLUTION if n in results]
+    lines = ["## Convergence", "",
+             "The extent at t_f and at 5 t_f of each run that reached it, and its change "
+             "from the next coarser run (the extent is read off the thickness profile's "
+             "bins, 2 dx wide: one bin is 1-2 % of it at t_f):", "",
+             "| run | dx (m) | reached (t_f) | "
+             + " | ".join(f"extent({t:g} t_f) (m) | change" for t in CONVERGENCE_TIMES) + " |",
+             "|---|---|---|" + "---|---|" * len(CONVERGENCE_TIMES)]
+    extents = {t: [value_at(results[n], t) for n in names] for t in CONVERGENCE_TIMES}
+    for k, name in enumerate(names):
         r = results[name]
-        change = "-" if k == 0 or extents[k] is None or extents[k - 1] is None \
-            else f"{100 * (extents[k] / extents[k - 1] - 1):+.1f} %"
-        rows.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | "
-                    f"{_cell(extents[k])} | {change} | {_cell(value_at(r, 5.0, 'diameter'))} |")
-    lines += rows + [""]
-    if all(e is not None for e in extents):
-        try:
-            order = observed_order(*extents)
-            limit = richardson(*extents)
-            lines += [f"Observed order of the extent at 5 t_f: {order:.2f}; Richardson's "
-                      f"value {limit:.3f} m, the finest run {100 * (extents[2] / limit - 1):+.1f} % "
+        cells = []
+        for t in CONVERGENCE_TIMES:
+            e = extents[t]
+            change = "-" if k == 0 or e[k] is None or e[k - 1] is None \
+                else f"{100 * (e[k] / e[k - 1] - 1):+.1f} %"
+            cells.append(f"{_cell(e[k])} | {change}")
+        lines.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | "
+                     f"{reached(r):.2f} | " + " | ".join(cells) + " |")
+    lines.append("")
+    for t in CONVERGENCE_TIMES:
+        e = extents[t]
+        if len(e) < 3 or any(v is None for v in e):
+            why = [f"{n} did not reach it" for n, v in zip(names, e) if v is None] + \
+                [f"{n} not run" for n in RESOLUTION if n not in results]
+            lines += [f"At {t:g} t_f: no observed order ({'; '.join(why)}).", ""]
+        elif (e[0] - e[1]) * (e[1] - e[2]) <= 0 or e[1] == e[2]:
+            lines += [f"At {t:g} t_f the three extents do not converge monotonically: no "
+                      "observed order.", ""]
+        else:
+            limit = richardson(*e)
+            lines += [f"At {t:g} t_f: observed order {observed_order(*e):.2f}, Richardson's "
+                      f"value {limit:.3f} m, the finest run {100 * (e[2] / limit - 1):+.1f} % "
                       "off it.", ""]
-        except (ValueError, ZeroDivisionError):
-            lines += ["The three extents do not converge monotonically: no observed order.", ""]
-    elif "circular-dx0.01" not in results:
-        lines += ["The dx = 0.01 m run is not in this document (`--long` runs it).", ""]
     return lines
 
 
@@ -427,6 +446,13 @@ def _plot_spread(results: dict[str, Result], path: Path) -> None:
     axis.axvspan(*WINDOW, color="0.93")
     axis.set_xscale("log")
     axis.set_yscale("log")
+    axis.set_xlim(0.1, 8.5)
+    axis.set_ylim(0.8, 8.0)
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+    for which, ticks in ((axis.xaxis, [0.1, 0.25, 0.5, 1, 2, 4, 8]), (axis.yaxis, [1, 2, 4, 8])):
+        which.set_minor_formatter(NullFormatter())
+        which.set_major_locator(FixedLocator(ticks))
+        which.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_xlabel("t / t_f")
     axis.set_ylabel("slick diameter (m)")
     axis.set_title("The circular slick")

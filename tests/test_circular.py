@@ -1,6 +1,7 @@
 """The circular slick's validation (pyslick.circular): the axisymmetric similarity solution
 it compares with, its analysis of a run, and its section of docs/validation.md."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -94,3 +95,13 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
         assert heading in text
     assert (tmp_path / "circular_spread.png").is_file()
     assert "| circular-dx0.02 | 0.1 | completed | 3.03 |" in text
+    # A finer run that stopped before the fit window is reported as far as it went.
+    keep = result.time <= 1.5 * 0.8244
+    short = dataclasses.replace(result, time=result.time[keep], diameter=result.diameter[keep],
+                                extent=result.extent[keep], status="unstable")
+    text = "\n".join(circular.section({"circular-dx0.02": result, "circular-dx0.01": short},
+                                      tmp_path))
+    assert "| circular-dx0.01 | stopped at 1.50 t_f | - |" in text
+    assert "At 1 t_f: no observed order (circular-dx0.04 not run)." in text
+    assert "At 5 t_f: no observed order (circular-dx0.02 did not reach it; circular-dx0.01 did " \
+        "not reach it; circular-dx0.04 not run)." in text
