@@ -76,23 +76,25 @@ def case_of(run: Run, output_root: Path) -> Case:
 def run_studies(output_root: Path = ROOT / "runs", long: bool = False,
                 threads: int | None = None) -> dict[str, Result]:
     """Run (or reuse) every run, the long one only if `long`, one after the other on
-    `threads` threads; name -> Result of every run that has a result, finished or stopped
-    (a stopped run's series up to its stop are part of what the section reports)."""
+    `threads` threads (None: the solver's choice); name -> Result of every run that has
+    a result. A run that ended, completed or stopped by the solver's checks, is reused (its
+    series up to the stop are part of what the section reports); an interrupted one goes
+    on from its checkpoint."""
     from .errors import SimulationError
-    from .runner import run
-    from .sweep import is_run_of
+    from .sweep import is_run_of, run_one
 
     directory = output_root / "validation"
     out = {}
     for one in RUNS:
         case = case_of(one, output_root)
         stored = directory / one.name
-        if not is_run_of(case, stored):
+        ended = is_run_of(case, stored) and load_result(stored).status != "interrupted"
+        if not ended:
             if one.long and not long:
                 continue
             print(f"validation: running {one.name}", flush=True)
             try:
-                run(case, quiet=True, threads=threads)
+                run_one(dict(case.groups), one.name, str(CASE), threads)
             except SimulationError:
                 pass   # the run keeps its results to its stop, marked with why
         out[one.name] = load_result(stored)

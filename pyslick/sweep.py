@@ -93,7 +93,7 @@ def _solver_defaults() -> dict:
         return _plain(effective_case(empty, "defaults"))
 
 
-def run_one(groups: dict, name: str, source: str | None, threads: int) -> str:
+def run_one(groups: dict, name: str, source: str | None, threads: int | None) -> str:
     """Worker: run one case in this process on `threads` threads; its run directory.
     A run that left a checkpoint (an interrupted sweep or validation) goes on from it."""
     from .errors import CaseError

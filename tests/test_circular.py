@@ -105,3 +105,17 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     assert "At 1 t_f: no observed order (circular-dx0.04 not run)." in text
     assert "At 5 t_f: no observed order (circular-dx0.02 did not reach it; circular-dx0.01 did " \
         "not reach it; circular-dx0.04 not run)." in text
+
+
+def test_studies_reuse_the_runs_that_ended(tmp_path, monkeypatch):
+    # A run that ended (completed, or stopped by the solver's checks) is read back, not
+    # run again; a long run is left out unless asked for.
+    case = write_case(tmp_path, SMALL.replace("end_time = 2.5", "end_time = 0.5"), "circular.nml")
+    monkeypatch.setattr(circular, "CASE", case)
+    monkeypatch.setattr(circular, "RUNS", [validation.Run("small", {}, end_factor=0.5),
+                                           validation.Run("long", {}, end_factor=0.6, long=True)])
+    first = circular.run_studies(tmp_path / "runs", threads=1)
+    assert list(first) == ["small"] and first["small"].status == "completed"
+    assert circular.reached(first["small"]) == pytest.approx(0.5, rel=1e-3)
+    again = circular.run_studies(tmp_path / "runs", threads=1)
+    assert again["small"].wall_time == first["small"].wall_time
