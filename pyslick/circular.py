@@ -62,15 +62,9 @@ def snapshot_every(spacing: float) -> int:
 def case_of(run: Run, output_root: Path) -> Case:
     """The case of one run: cases/circular.nml with the run's changes, to its end time,
     with snapshots for the axis and checkpoints to go on from."""
-    base = Case.load(CASE)
-    overrides = dict(run.overrides)
-    height = overrides.get("column_height", base.get("column_height", 1.0))
-    oil = overrides.get("oil_density", base.get("oil_density", 850.0))
-    overrides["end_time"] = round(run.end_factor * fay.phase_end_time(height, oil, 1000.0), 4)
-    spacing = overrides.get("particle_spacing", base.get("particle_spacing"))
-    return base.replace(run_name=run.name, output_root=str(output_root / "validation"),
-                        progress=False, checkpoint_every=5000,
-                        snapshot_every=snapshot_every(spacing), **overrides)
+    case = validation.case_of(run, output_root, CASE)
+    return case.replace(run_name=run.name,
+                        snapshot_every=snapshot_every(case.get("particle_spacing")))
 
 
 def run_studies(output_root: Path = ROOT / "runs", long: bool = False,
@@ -141,7 +135,7 @@ def value_at(result: Result, factor: float, series: str = "extent") -> float | N
     """The extent (or D) at `factor` t_f, m; None past the run's end."""
     if factor > reached(result) * (1 + 1e-6):
         return None
-    return float(np.interp(factor * t_f(result), result.time, getattr(result, series)))
+    return validation.value_at(result, factor, series)
 
 
 def froude(result: Result, window: tuple[float, float] = WINDOW) -> tuple[float, int]:

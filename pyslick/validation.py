@@ -92,9 +92,10 @@ def runs() -> list[Run]:
     return sorted(seen.values(), key=lambda r: order.index(r.name) if r.name in order else 99)
 
 
-def case_of(run: Run, output_root: Path) -> Case:
-    """The case of one run: cases/floating.nml with the run's changes, to its end time."""
-    base = Case.load(CASE)
+def case_of(run: Run, output_root: Path, source: Path = CASE) -> Case:
+    """The case of one run: `source` (cases/floating.nml) with the run's changes, to its
+    end time."""
+    base = Case.load(source)
     overrides = dict(run.overrides)
     height = overrides.get("column_height", base.get("column_height", 1.0))
     oil = overrides.get("oil_density", base.get("oil_density", 850.0))
