@@ -83,6 +83,29 @@ def test_continuity_is_the_divergence_in_cylindrical_coordinates(probes, tmp_pat
     assert np.all(np.abs(drho[: r.size][first] - expected) < 0.02 * scale)
 
 
+def test_continuity_of_rings_is_blind_to_a_uniform_vertical_velocity(probes, tmp_path):
+    # A uniform v_z moves the rings along the axis and changes no density, however the
+    # particles lie: on a jittered lattice the rates are zero to round-off, beside the
+    # axis too (there the planar weights of (r_a v_a - r_b v_b) gave w M_z / r_a, the
+    # lattice's disorder divided by the radius).
+    case = write_case(tmp_path, CIRCULAR.format(alpha=0.0))
+    r, z, x, y, phase, density, mass, h = block()
+    n, slots = r.size, x.size - r.size
+    rng = np.random.default_rng(7)
+    x[:n] = AXIS + r + rng.uniform(-0.2, 0.2, n) * DX
+    y[:n] = z + rng.uniform(-0.2, 0.2, n) * DX
+    mass[:n] = density[:n] * DX**2 * 2 * np.pi * (x[:n] - AXIS)
+    vz = np.concatenate([np.full(n, 1.0), np.zeros(slots)])
+    drho, _, _ = rates(probes, case, x, y, phase, density, mass, h, np.zeros(x.size), vz)
+    # A radial expansion on the same lattice changes the densities by about 2 a rho.
+    expanding, _, _ = rates(probes, case, x, y, phase, density, mass, h,
+                            np.concatenate([0.5 * (x[:n] - AXIS), np.zeros(slots)]),
+                            np.zeros(x.size))
+    inner = (z > 1.1) & (z < 1.5) & (r < 0.3)
+    assert abs(np.median(expanding[:n][inner]) + 850.0) < 0.05 * 850.0
+    assert np.max(np.abs(drho[:n])) < 1e-9 * 850.0
+
+
 def test_density_diffusion_is_the_cylindrical_laplacian(probes, tmp_path):
     # At rest and without gravity the rates are the density diffusion's alone, delta h c
     # times a Laplacian of rho. The cylindrical Laplacian of r^2 is 4 and of z^2 is 2
