@@ -336,7 +336,7 @@ def _convergence(results: dict[str, Result]) -> list[str]:
             why = [f"{n} did not reach it" for n, v in zip(names, e) if v is None] + \
                 [f"{n} not run" for n in RESOLUTION if n not in results]
             lines += [f"At {t:g} t_f: no observed order ({'; '.join(why)}).", ""]
-        elif (e[0] - e[1]) * (e[1] - e[2]) <= 0 or e[1] == e[2]:
+        elif (e[0] - e[1]) * (e[1] - e[2]) <= 0:
             lines += [f"At {t:g} t_f the three extents do not converge monotonically: no "
                       "observed order.", ""]
         else:
