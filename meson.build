@@ -35,7 +35,7 @@ foreach name : ['slick_kinds', 'slick_case', 'slick_pair_loops']
 endforeach
 
 # The solver: one static library, linked into the executable and the Python extension.
-solver_sources = generated + files(
+solver_files = files(
   'fortran/slick_status.f90',
   'fortran/slick_kernels.f90',
   'fortran/slick_oils.f90',
@@ -63,6 +63,16 @@ solver_sources = generated + files(
   'fortran/slick_api.f90',
   'fortran/slick_probes.f90',
 )
+# The build's identity (slick_build): a digest of every source above, the templates and
+# the options that change the numbers; it is rewritten whenever one of them changes.
+py = import('python').find_installation(pure: false)
+identity = custom_target('slick_build',
+  input: files('scripts/solver_digest.py', 'fortran/slick_kinds.fypp',
+               'fortran/slick_case.fypp', 'fortran/slick_pair_loops.fypp') + solver_files,
+  output: 'slick_build.f90',
+  command: [py, '@INPUT0@', '@OUTPUT@', precision, get_option('native').to_string(),
+            '@INPUT@'])
+solver_sources = generated + identity + solver_files
 # OpenMP threads the loops over pairs (OMP_NUM_THREADS); without it the code is serial.
 openmp = dependency('openmp', language: 'fortran', required: false)
 solver = static_library('slick', solver_sources, pic: true, dependencies: openmp)
@@ -71,7 +81,6 @@ executable('slick_sph', 'fortran/slick_sph.f90',
            link_with: solver, dependencies: openmp)
 
 # f2py only generates the C wrapper of the thin API module; meson compiles it.
-py = import('python').find_installation(pure: false)
 numpy_dep = dependency('numpy')
 incdir_f2py = run_command(py,
   ['-c', 'import numpy.f2py; print(numpy.f2py.get_include())'],

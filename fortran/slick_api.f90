@@ -16,6 +16,7 @@ module slick_api
   use slick_fay, only: fay_radius, fay_coefficient, inertial_viscous_transition, &
                        viscous_tension_transition
   use slick_threads, only: request_threads
+  use slick_build, only: solver_digest
   implicit none
   ! No `private` default here: with it, f2py 2.4 fails on every character argument
   ! (crackfortran's character_backward_compatibility_hook). Every procedure below is
@@ -75,12 +76,14 @@ contains
     status = code
   end subroutine write_effective
 
-  !> The build: its precision ('double', 'single' or 'mixed') and space dimensions.
-  subroutine build_info(precision, dimensions)
-    character(len=16), intent(out) :: precision
+  !> The build: its precision ('double', 'single' or 'mixed'), space dimensions and
+  !> identity (slick_build: the digest of its sources and options).
+  subroutine build_info(precision, dimensions, digest)
+    character(len=16), intent(out) :: precision, digest
     integer(c_int), intent(out) :: dimensions
     precision = precision_name
     dimensions = dims
+    digest = solver_digest
   end subroutine build_info
 
   !> How many exit statuses there are.

@@ -161,8 +161,9 @@ contains
       return
     end if
     if (stored /= fingerprint) then
-      call refuse('it belongs to another case (the effective cases differ beyond '// &
-                  'end_time and the variables that change no result); remove it or start afresh')
+      call refuse('it belongs to another case or another build of the solver (the '// &
+                  'effective cases differ beyond end_time and the variables that change no '// &
+                  'result, or the solver_digest of summary.json does); remove it or start afresh')
       return
     end if
     ! The circular slick splits particles as it goes: its checkpoint may hold more.

@@ -24,6 +24,7 @@ module slick_simulation
   use slick_boundary, only: distance_to_plane
   use slick_health, only: health_limits, health_record, check_health
   use slick_threads, only: threads_for_run
+  use slick_build, only: solver_digest
   implicit none
   private
   public :: run_record, run_case, slick_diameter, time_step_limit, series_names, profile_names
@@ -146,7 +147,8 @@ contains
     call read_text_file(trim(record%directory)//'/case.nml'//partial_suffix, case_text, status, &
                         message)
     if (status /= status_ok) return
-    fingerprint = case_fingerprint(case_text)
+    ! A checkpoint resumes only in the build that wrote it: another one's numbers differ.
+    fingerprint = 'solver '//solver_digest//new_line('a')//case_fingerprint(case_text)
 
     record%stable_time_step = time_step_limit(case, state%particles)
     if (case%time%time_step == 0.0_dp) state%time_step = record%stable_time_step
@@ -494,7 +496,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(36)
+    type(summary_entry) :: entries(37)
     character(len=16) :: wait_policy
     integer :: last, length, found
     last = size(record%series, 1)
@@ -547,6 +549,7 @@ contains
     if (found /= 0) wait_policy = 'unset'
     entries(35) = text_entry('omp_wait_policy', wait_policy)
     entries(36) = text_entry('threads_chosen_by', record%threads_chosen_by)
+    entries(37) = text_entry('solver_digest', solver_digest)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

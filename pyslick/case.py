@@ -28,6 +28,12 @@ def _api():
     return _slick.slick_api
 
 
+def solver_digest() -> str:
+    """This build's identity: a digest of the solver's sources and of the build options
+    that change its numbers (summary.json's solver_digest of the runs it makes)."""
+    return _text(_api().build_info()[2])
+
+
 def _text(raw: bytes | str) -> str:
     return raw.decode(errors="replace").strip() if isinstance(raw, bytes) else raw.strip()
 

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 from . import paper
-from .case import Case, effective_case, result_free_variables
+from .case import Case, effective_case, result_free_variables, solver_digest
 from .result import Result, load_result
 
 
@@ -57,8 +57,12 @@ def is_finished(case: Case, directory: Path) -> bool:
 
 
 def is_run_of(case: Case, directory: Path) -> bool:
-    """True when `directory` holds a run of exactly this case, however it ended."""
+    """True when `directory` holds a run of exactly this case by this build of the
+    solver (summary.json's solver_digest), however it ended."""
     if not (directory / "summary.json").is_file() or not (directory / "case.nml").is_file():
+        return False
+    summary = json.loads((directory / "summary.json").read_text())
+    if summary.get("solver_digest") != solver_digest():
         return False
     import f90nml
 

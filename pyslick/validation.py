@@ -325,7 +325,8 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
         "# The floating slick against physics",
         "",
         "Written by `python -m pyslick validate` from the runs it keeps in "
-        "`runs/validation/` (reused when their case is unchanged). The floating slick is "
+        "`runs/validation/` (reused when their case and the solver's build are unchanged). "
+        "The floating slick is "
         "`cases/floating.nml`: the paper's oil column (1 m x 1 m, 850 kg/m3) floating in "
         "moving water 3 m deep, released at t = 0, spreading in a 16 m tank, run by halves "
         "against a symmetry plane at its axis (docs/model.md gives every equation and "

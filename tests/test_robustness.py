@@ -147,6 +147,7 @@ def test_python_command_reports_an_interruption(tmp_path):
     ("damage", "damaged"),
     ("shorter", "after end_time"),
     ("precision", "precision"),
+    ("solver", "another build of the solver"),
 ])
 def test_resume_refuses_what_it_cannot_continue(executable, tmp_path, change, words):
     case = long_case(tmp_path, "c", 0.05, checkpoint=100 if change else 0)
@@ -165,6 +166,13 @@ def test_resume_refuses_what_it_cannot_continue(executable, tmp_path, change, wo
         current = bytes(data[21:29]).decode().strip()
         data[21:29] = (b"single  " if current != "single" else b"double  ")
         checkpoint.write_bytes(bytes(data))
+    elif change == "solver":
+        # As another build of the solver (other sources or options) would have written it.
+        digest = json.loads((tmp_path / "runs" / "c" / "summary.json").read_text())[
+            "solver_digest"].encode()
+        data = checkpoint.read_bytes()
+        assert data.count(b"solver " + digest) == 1
+        checkpoint.write_bytes(data.replace(digest, digest[::-1]))
     completed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
                                capture_output=True, text=True, timeout=120)
     assert completed.returncode in (3, 5), completed.stderr

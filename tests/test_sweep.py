@@ -96,6 +96,19 @@ def test_a_run_from_before_a_variable_existed_is_reused_at_its_default(small_cas
     assert not is_finished(case, directory)
 
 
+def test_a_run_by_another_build_of_the_solver_is_not_reused(small_case, tmp_path):
+    root = tmp_path / "runs"
+    first = sweep(small_case, [0.5], output_root=root, progress=False)
+    summary_path = first.directory / run_name(0.5) / "summary.json"
+    summary = json.loads(summary_path.read_text())
+    assert summary["solver_digest"] == pyslick.case.solver_digest()
+    assert len(summary["solver_digest"]) == 16
+    assert sweep(small_case, [0.5], output_root=root, progress=False).reused == [0.5]
+    summary["solver_digest"] = "0" * 16
+    summary_path.write_text(json.dumps(summary))
+    assert sweep(small_case, [0.5], output_root=root, progress=False).reused == []
+
+
 def test_dask_cluster_gives_the_local_table(small_case, tmp_path):
     distributed = pytest.importorskip("distributed")
     local = sweep(small_case, [0.5, 0.9], output_root=tmp_path / "local", progress=False)
