@@ -48,9 +48,12 @@ RUNS = [
     Run("circular-oil900-dx0.04", {"particle_spacing": 0.04, "oil_density": 900.0}),
     Run("circular-column0.5", {"particle_spacing": 0.02, "column_width": 0.5,
                                "column_height": 0.5, "water_depth": 1.5, "tank_length": 3.5}),
+    Run("circular-tank12-dx0.04", {"particle_spacing": 0.04, "tank_length": 12.5}),
 ]
 RESOLUTION = ("circular-dx0.04", "circular-dx0.02", "circular-dx0.01")
 OTHERS = {"circular-oil900-dx0.04": "circular-dx0.04", "circular-column0.5": "circular-dx0.04"}
+#: The domain study: the tank twice as wide (12 m in radius), against the 6 m one.
+DOMAIN = ("circular-tank12-dx0.04", "circular-dx0.04")
 
 
 def snapshot_every(spacing: float) -> int:
@@ -206,6 +209,36 @@ def axis_rows(result: Result) -> list[AxisRow]:
     return out
 
 
+@dataclass
+class LatticeRow:
+    time: float                 #: t / t_f
+    water_median: float         #: the water's nearest-neighbour distance over dx: median
+    water_low: float            #: and its 10 % quantile
+    oil_median: float           #: the same of the oil (its rings thin as they spread)
+    oil_low: float
+
+
+def lattice_rows(result: Result) -> list[LatticeRow]:
+    """How the particles keep their spacing, at every snapshot: each moving particle's
+    distance to the nearest of its own phase, over dx (1 on the starting lattice). A
+    kernel that lets particles pair shows it as a median near 0.4-0.5."""
+    from scipy.spatial import cKDTree
+
+    spacing = result.summary["case_values"]["particle_spacing"]
+    out = []
+    for path in sorted(result.directory.glob("snapshot_*.vtk")):
+        time, points, fields = read_snapshot(path)
+        phase = fields["phase"].astype(int)
+        values = []
+        for one in (2, 1):
+            own = points[phase == one, :2]
+            distance, _ = cKDTree(own).query(own, k=2)
+            nearest = distance[:, 1] / spacing
+            values += [float(np.median(nearest)), float(np.quantile(nearest, 0.1))]
+        out.append(LatticeRow(time / t_f(result), *values))
+    return out
+
+
 def _rms(values: np.ndarray) -> float:
     finite = values[np.isfinite(values)]
     return float(np.sqrt(np.mean(finite**2))) if finite.size else float("nan")
@@ -298,8 +331,10 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
 
     lines += _convergence(results)
     lines += _axis(results)
+    lines += _lattice(results)
     lines += _shape(results, figures)
     lines += _others(results)
+    lines += _domain(results)
     lines += _conservation(results)
     return lines
 
@@ -367,6 +402,47 @@ def _axis(results: dict[str, Result]) -> list[str]:
     return lines + [""]
 
 
+def _lattice(results: dict[str, Result]) -> list[str]:
+    lines = ["## The lattice", "",
+             "Each moving particle's distance to the nearest particle of its own phase, over "
+             "dx, at each snapshot (1 on the starting lattice; the oil's rings thin as they "
+             "spread, so its spacing falls as the slick does). A kernel that lets particles "
+             "pair shows a median near 0.4-0.5: the cubic spline did (docs/circular.md), the "
+             "Wendland C2 kernel of the case does not.",
+             "", "| run | t / t_f | water: median | water: 10 % | oil: median | oil: 10 % |",
+             "|---|---|---|---|---|---|"]
+    for name in RESOLUTION:
+        if name not in results:
+            continue
+        for row in lattice_rows(results[name]):
+            lines.append(f"| {name} | {row.time:.2f} | {row.water_median:.2f} | "
+                         f"{row.water_low:.2f} | {row.oil_median:.2f} | {row.oil_low:.2f} |")
+    return lines + [""]
+
+
+def _domain(results: dict[str, Result]) -> list[str]:
+    wide, reference = DOMAIN
+    if wide not in results or reference not in results:
+        return []
+    lines = ["## The tank", "",
+             "The same spill at dx = 0.04 m in a tank twice as wide (12 m in radius, the "
+             "wall twice as far), against the case's 6 m: how much the wall changes the "
+             "spreading, and from when.", "",
+             "| run | status | reached (t_f) | "
+             + " | ".join(f"D({t:g} t_f) (m)" for t in TABLE_TIMES if t >= 2) +
+             " | exponent of D, 2-5 t_f | exponent of D, 2-8 t_f | k1 of D, 2-8 t_f |",
+             "|---|---|---|" + "---|" * sum(t >= 2 for t in TABLE_TIMES) + "---|---|---|"]
+    for name in DOMAIN:
+        r = results[name]
+        short, whole = fit(r, SHORT_WINDOW), fit(r, WINDOW)
+        lines.append(f"| {name} | {r.status} | {reached(r):.2f} | "
+                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in TABLE_TIMES
+                                  if t >= 2)
+                     + f" | {short.exponent_diameter:.3f} | {whole.exponent_diameter:.3f} | "
+                       f"{whole.k1_diameter:.3f} |")
+    return lines + [""]
+
+
 def _shape(results: dict[str, Result], figures: Path) -> list[str]:
     name = "circular-dx0.02" if "circular-dx0.02" in results else RESOLUTION[0]
     r = results[name]
@@ -410,7 +486,7 @@ def _conservation(results: dict[str, Result]) -> list[str]:
              "speed on an idle machine is in docs/circular.md):", "",
              "| run | oil volume at the end (m3) | at rest density (m3) | change | cylinder (m3) | time loop (s) | threads | particle-steps/s |",
              "|---|---|---|---|---|---|---|---|"]
-    for name in RESOLUTION + tuple(OTHERS):
+    for name in RESOLUTION + tuple(OTHERS) + DOMAIN[:1]:
         if name not in results:
             continue
         r = results[name]

@@ -102,9 +102,48 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     text = "\n".join(circular.section({"circular-dx0.02": result, "circular-dx0.01": short},
                                       tmp_path))
     assert "| circular-dx0.01 | stopped at 1.50 t_f | - |" in text
+    assert "## The lattice" in text and "## The tank" not in text
+    # The tank's study when both its runs are there (here the same run twice).
+    tank = "\n".join(circular.section({"circular-dx0.02": result, "circular-dx0.04": result,
+                                       "circular-tank12-dx0.04": result}, tmp_path))
+    assert "## The tank" in tank
+    assert sum(line.startswith(("| circular-tank12-dx0.04 | completed | 3.03 |",
+                                "| circular-dx0.04 | completed | 3.03 |"))
+               for line in tank.split("## The tank")[1].splitlines()) == 2
     assert "At 1 t_f: no observed order (circular-dx0.04 not run)." in text
     assert "At 5 t_f: no observed order (circular-dx0.02 did not reach it; circular-dx0.01 did " \
         "not reach it; circular-dx0.04 not run)." in text
+
+
+def test_the_lattice_measure_on_a_known_lattice(tmp_path):
+    # Water on a square lattice of spacing dx with 20 more particles a tenth of dx from
+    # 20 of its points (40 of 120 paired), oil on a lattice of dx/2: the water's median
+    # nearest-neighbour distance over dx is 1 and its 10 % quantile the pairs' 0.1; the
+    # oil's are 0.5.
+    case = write_case(tmp_path, SMALL.replace("end_time = 2.5", "end_time = 0.05"), "circular.nml")
+    result = pyslick.run(pyslick.Case.load(case).replace(output_root=str(tmp_path / "runs")),
+                         quiet=True, threads=1)
+    dx = result.summary["case_values"]["particle_spacing"]
+    for old in result.directory.glob("snapshot_*.vtk"):
+        old.unlink()
+    water = [(i * dx, j * dx) for i in range(10) for j in range(10)]
+    water += [(water[k][0] + 0.1 * dx, water[k][1]) for k in range(0, 100, 5)]
+    water = np.array(water)
+    water[:, 0] += 2.0
+    oil = np.array([(i * dx / 2, 5.0 + j * dx / 2) for i in range(6) for j in range(6)])
+    points = np.vstack([oil, water])
+    phase = np.array([1] * len(oil) + [2] * len(water))
+    n = len(points)
+    lines = ["# vtk DataFile Version 3.0", "pyslick moving particles at t =   4.1220000E-01 s",
+             "ASCII", "DATASET POLYDATA", f"POINTS {n} double"]
+    lines += [f"{x:.16E} {y:.16E} 0.0" for x, y in points]
+    lines += [f"POINT_DATA {n}", "VECTORS velocity double"] + ["0.0 0.0 0.0"] * n
+    lines += ["SCALARS phase int 1", "LOOKUP_TABLE default"] + [str(k) for k in phase]
+    (result.directory / "snapshot_0000100.vtk").write_text("\n".join(lines) + "\n")
+    [row] = circular.lattice_rows(result)
+    assert row.time == pytest.approx(0.5, rel=1e-3)
+    assert row.water_median == pytest.approx(1.0) and row.oil_median == pytest.approx(0.5)
+    assert row.oil_low == pytest.approx(0.5) and row.water_low == pytest.approx(0.1)
 
 
 def test_studies_reuse_the_runs_that_ended(tmp_path, monkeypatch):
