@@ -4,12 +4,13 @@ the studies of cases/circular.nml and writes their section of docs/validation.md
 The circular slick is the paper's cylinder spreading as a circle, an axisymmetric flow
 run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law is
 Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
-studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, a run of about an
-hour here that runs only with --long), another density ratio and another volume. Every
+studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, a run of one to
+two hours here that runs only with --long), another density ratio and another volume, and
+a tank twice as wide. Every
 figure the section gives is computed here from the stored runs: the exponents and k1 of
 the extent and D, the front's Froude number and the similarity solution's k1 and shape at
-it, the observed order of the dx study, the axis against the bulk from the snapshots, the
-oil's mass and volume.
+it, the observed order of the dx study, the axis against the bulk and the particles'
+spacing from the snapshots, the oil's mass and volume.
 """
 
 from __future__ import annotations
