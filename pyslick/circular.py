@@ -15,6 +15,7 @@ spacing from the snapshots, the oil's mass and volume.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,6 +56,11 @@ RESOLUTION = ("circular-dx0.04", "circular-dx0.02", "circular-dx0.01")
 OTHERS = {"circular-oil900-dx0.04": "circular-dx0.04", "circular-column0.5": "circular-dx0.04"}
 #: The domain study: the tank twice as wide (12 m in radius), against the 6 m one.
 DOMAIN = ("circular-tank12-dx0.04", "circular-dx0.04")
+
+
+#: The snapshots, read once for the axis's table and the lattice's (a few at a time: the
+#: finest run's are tens of MB each).
+_snapshot = functools.lru_cache(maxsize=32)(read_snapshot)
 
 
 def snapshot_every(spacing: float) -> int:
@@ -188,7 +194,7 @@ def axis_rows(result: Result) -> list[AxisRow]:
     axis, level = values["column_centre"], values["water_depth"]
     out = []
     for path in sorted(result.directory.glob("snapshot_*.vtk")):
-        time, points, fields = read_snapshot(path)
+        time, points, fields = _snapshot(path)
         phase = fields["phase"].astype(int)
         moving = phase <= 2           # the oil and the water; walls and images after
         radius = points[:, 0] - axis
@@ -228,7 +234,7 @@ def lattice_rows(result: Result) -> list[LatticeRow]:
     spacing = result.summary["case_values"]["particle_spacing"]
     out = []
     for path in sorted(result.directory.glob("snapshot_*.vtk")):
-        time, points, fields = read_snapshot(path)
+        time, points, fields = _snapshot(path)
         phase = fields["phase"].astype(int)
         values = []
         for one in (2, 1):
@@ -422,23 +428,22 @@ def _lattice(results: dict[str, Result]) -> list[str]:
 
 
 def _domain(results: dict[str, Result]) -> list[str]:
-    wide, reference = DOMAIN
-    if wide not in results or reference not in results:
+    if not all(name in results for name in DOMAIN):
         return []
+    late = [t for t in TABLE_TIMES if t >= SHORT_WINDOW[0]]
     lines = ["## The tank", "",
              "The same spill at dx = 0.04 m in a tank twice as wide (12 m in radius, the "
              "wall twice as far), against the case's 6 m: how much the wall changes the "
              "spreading, and from when.", "",
              "| run | status | reached (t_f) | "
-             + " | ".join(f"D({t:g} t_f) (m)" for t in TABLE_TIMES if t >= 2) +
+             + " | ".join(f"D({t:g} t_f) (m)" for t in late) +
              " | exponent of D, 2-5 t_f | exponent of D, 2-8 t_f | k1 of D, 2-8 t_f |",
-             "|---|---|---|" + "---|" * sum(t >= 2 for t in TABLE_TIMES) + "---|---|---|"]
+             "|---|---|---|" + "---|" * len(late) + "---|---|---|"]
     for name in DOMAIN:
         r = results[name]
         short, whole = fit(r, SHORT_WINDOW), fit(r, WINDOW)
         lines.append(f"| {name} | {r.status} | {reached(r):.2f} | "
-                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in TABLE_TIMES
-                                  if t >= 2)
+                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in late)
                      + f" | {short.exponent_diameter:.3f} | {whole.exponent_diameter:.3f} | "
                        f"{whole.k1_diameter:.3f} |")
     return lines + [""]
