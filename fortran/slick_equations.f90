@@ -252,12 +252,13 @@ contains
     do p = 1, phases%count
       if (.not. phases%moves(p)) cycle
       associate (rho0 => phases%rest_density(p), b => phases%eos_b(p), &
-                 gamma => phases%eos_gamma(p))
+                 gamma => phases%eos_gamma(p), tension => phases%tension(p))
         ! Threaded although it is O(N): a serial pass here leaves the other thread
         ! waiting (5 % of a step at 1e5 particles on two threads).
         !$omp parallel do schedule(static)
         do a = particles%first(p), particles%last(p)
           particles%pressure(a) = tait_pressure(rho0, b, gamma, particles%density(a))
+          if (.not. tension) particles%pressure(a) = max(0.0_wp, particles%pressure(a))
           particles%sound_speed(a) = tait_sound_speed(rho0, b, gamma, particles%density(a))
         end do
         !$omp end parallel do

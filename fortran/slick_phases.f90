@@ -47,6 +47,9 @@ module slick_phases
     real(dp) :: rest_density(max_phases) = 0.0_dp   !< kg/m3, rho0 of the Tait EOS
     real(dp) :: eos_b(max_phases) = 0.0_dp          !< Pa
     real(dp) :: eos_gamma(max_phases) = 7.0_dp
+    !> Whether the EOS gives pressures below the atmosphere's (tension); where not, they
+    !> are zero (&sph negative_pressure = 'zero').
+    logical :: tension(max_phases) = .true.
     real(dp) :: viscosity(max_phases) = 0.0_dp      !< Pa s, dynamic
     !> How a fixed phase acts on moving ones: interaction_boundary, _wall, _symmetry or
     !> _axis.

@@ -67,6 +67,7 @@ contains
                          f%water_viscosity, fixed_as=interaction_symmetry)
         end if
       end select
+      phases%tension(1:phases%count) = p%negative_pressure == 'kept'
     end associate
   end function build_phases
 

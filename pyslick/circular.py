@@ -498,9 +498,17 @@ def _conservation(results: dict[str, Result]) -> list[str]:
         r = results[name]
         volume, rest, cylinder = oil_volume(r)
         lines.append(f"| {name} | {volume:.4f} | {rest:.4f} | {100 * (volume / rest - 1):+.2f} % | "
-                     f"{cylinder:.4f} | {r.summary['loop_time_s']:.0f} | {r.summary['threads']} | "
+                     f"{cylinder:.4f} | {_loop_time(r)} | {r.summary['threads']} | "
                      f"{r.particle_steps_per_second:.3g} |")
     return lines + [""]
+
+
+def _loop_time(result: Result) -> str:
+    """The time loop in s; of a resumed run, with the step it went on from (its time
+    loop is the part since)."""
+    resumed = int(result.summary.get("resumed_from_step", 0))
+    loop = f"{result.summary['loop_time_s']:.0f}"
+    return f"{loop} (from step {resumed:,})" if resumed else loop
 
 
 def _plot_spread(results: dict[str, Result], path: Path) -> None:

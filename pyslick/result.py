@@ -72,10 +72,12 @@ class Result:
     @property
     def particle_steps_per_second(self) -> float:
         """Moving particles (oil, and water when it moves) times steps over the time
-        loop's wall time (1/s)."""
+        loop's wall time (1/s); of a resumed run, the steps since it was resumed (its
+        time loop is theirs)."""
         loop = float(self.summary.get("loop_time_s", self.wall_time))
         moving = int(self.summary.get("moving_particles", self.oil_particles))
-        return moving * self.steps / max(loop, 1e-12)
+        steps = self.steps - int(self.summary.get("resumed_from_step", 0))
+        return moving * steps / max(loop, 1e-12)
 
     def fay_diameter(self, time: np.ndarray | None = None) -> np.ndarray:
         """Fay's gravity-inertial diameter at `time` (default: the run's times), in m,

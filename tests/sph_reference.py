@@ -21,7 +21,7 @@ def cubic(r, h):
 
 def rates(cloud, phase, moves, rest_density, viscosity, wall=None, b=0.85e5, gamma=7.0,
           alpha=0.3, beta=0.0, epsilon=0.01, gravity=9.81, cspm=True, laminar=True,
-          floor=0.25, renormalise=False, diffusion=0.0):
+          floor=0.25, renormalise=False, diffusion=0.0, tension=True):
     """(pressure, drho, ax, ay, dh, density) of the moving particles, as slick_probes'
     sph_rates returns them. phase[k] is a row of the per-phase arrays moves,
     rest_density, viscosity; wall[p] marks a fixed phase that acts as a wall (its
@@ -42,6 +42,8 @@ def rates(cloud, phase, moves, rest_density, viscosity, wall=None, b=0.85e5, gam
             denominator[a] = np.sum((volume * w)[same])
         density[moving] = numerator[moving] / denominator[moving]
     pressure = np.where(moving, b * ((density / rho0) ** gamma - 1), 0.0)
+    if not tension:
+        pressure = np.maximum(pressure, 0.0)
     sound = np.where(moving, np.sqrt(gamma * b / rho0 * (density / rho0) ** (gamma - 1)),
                      np.sqrt(gamma * b / rho0))
     volume = mass / density

@@ -37,6 +37,8 @@ BAD_CASES = [
     ("unknown_choice", "&fluid gravity_model = 'half' /", 5,
      ["&fluid", "gravity_model", "'full', 'reduced'"]),
     ("unknown_kernel", "&sph kernel = 'gaussian' /", 5, ["&sph", "kernel", "'wendland_c2'"]),
+    ("unknown_negative_pressure", "&sph negative_pressure = 'clipped' /", 5,
+     ["&sph", "negative_pressure", "'kept', 'zero'"]),
     ("negative_time_step", "&time time_step = -1e-4 /", 5, ["&time", "time_step"]),
     ("sinking_oil_reduced", "&fluid oil_density = 1100.0, gravity_model = 'reduced' /", 5,
      ["&fluid", "oil_density", "floating"]),

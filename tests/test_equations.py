@@ -221,6 +221,35 @@ def test_pair_loops_match_brute_force(probes, precision, tmp_path, water, gradie
     assert np.all(got[1][~moving] == 0) and np.all(got[2][~moving] == 0)
 
 
+@pytest.mark.parametrize("negative_pressure", ["kept", "zero"])
+def test_negative_pressure_kept_or_zero(probes, precision, tmp_path, negative_pressure):
+    # The Tait EOS gives B ((rho/rho0)^7 - 1) below rest density too, a tension;
+    # negative_pressure = 'zero' sets those pressures to zero and leaves the others, and
+    # every rate follows (the brute force with the same pressures).
+    from conftest import FIELD_EPSILON
+    from sph_reference import rates as reference
+
+    case = write_case(tmp_path, VARIANT.format(water="moving", gradient="symmetric",
+                                               laminar=".true.", diffusion=0.1).replace(
+        "density_diffusion", f"negative_pressure = '{negative_pressure}', density_diffusion"))
+    cloud, phase = layered_cloud(second_rows=5, third_rows=3)
+    moves = np.array([False, True, True, False])
+    got = rates(probes, case, cloud, phase)
+    expected = reference(cloud, phase, moves, np.array([0, 850.0, 1000.0, 1000.0]),
+                         np.array([0, 3.32e-3, 1.0e-3, 1.0e-3]),
+                         wall=np.array([False, False, False, True]), beta=0.5, cspm=False,
+                         diffusion=0.1, tension=negative_pressure == "kept")
+    moving = moves[phase]
+    tait = reference(cloud, phase, moves, np.array([0, 850.0, 1000.0, 1000.0]),
+                     np.array([0, 3.32e-3, 1.0e-3, 1.0e-3]))[0]
+    assert np.sum(tait[moving] < -100) > 20 and np.sum(tait[moving] > 100) > 20
+    assert np.all(got[0][moving] >= 0) == (negative_pressure == "zero")
+    tolerance = 1e3 * FIELD_EPSILON[precision]
+    for name, a, b in zip(["pressure", "drho", "ax", "ay"], got, expected):
+        scale = np.abs(b[moving]).max()
+        assert np.allclose(a[moving], b[moving], rtol=tolerance, atol=tolerance * scale), name
+
+
 def test_two_fluids_conserve_momentum_across_the_interface(probes, tmp_path):
     # Without gravity and walls, the volume forms across the oil-water interface are
     # antisymmetric like Eq. 2's: total momentum is conserved (densities differ by 15 %).

@@ -91,6 +91,11 @@ def test_python_resume_matches_the_executable(executable, tmp_path):
     long_case(tmp_path, "part", 0.15, checkpoint=100)
     result = pyslick.run(part, quiet=True, resume=True)
     assert outputs(result.directory) == outputs(tmp_path / "runs" / "whole")
+    # Its speed is that of the steps since the resume, which its time loop measured.
+    since = result.steps - result.summary["resumed_from_step"]
+    assert 0 < since < result.steps
+    assert result.particle_steps_per_second == pytest.approx(
+        result.summary["particle_steps_per_second"], rel=1e-12)
 
 
 @pytest.mark.parametrize("signal_number", [signal.SIGINT, signal.SIGTERM])
