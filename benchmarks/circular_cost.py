@@ -4,7 +4,7 @@ each repeat; medians of the repeats. Issue 14 asks for this figure.
 
     python benchmarks/circular_cost.py [--repeats 1]
 
-About 25 min a repeat on this machine (2 cores). Run it on an otherwise idle machine:
+About 20 min a repeat on this machine (2 cores). Run it on an otherwise idle machine:
 the figure is a wall time. Prints a table and writes benchmarks/circular_cost.json
 (docs/circular.md, "Cost", quotes it).
 """
@@ -35,9 +35,9 @@ def one_run(case: Path, threads: int, work: Path) -> dict:
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     completed = subprocess.run([str(EXECUTABLE), str(case)], cwd=work, env=env,
                                capture_output=True, text=True)
-    summary = json.loads((work / "runs" / case.stem / "summary.json").read_text())
     if completed.returncode != 0:
         sys.exit(f"{EXECUTABLE} {case}: {completed.stderr.strip()}")
+    summary = json.loads((work / "runs" / case.stem / "summary.json").read_text())
     moving = summary["oil_particles"] + summary["water_particles"]
     return {"threads": summary["threads"], "wall_time_s": summary["wall_time_s"],
             "loop_time_s": summary["loop_time_s"], "steps": summary["steps"],
@@ -52,9 +52,10 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as scratch:
         work = Path(scratch)
+        end_time = round(END_FACTOR * fay.phase_end_time(1.0, 850.0, 1000.0), 4)
         case = pyslick.Case.load(ROOT / "cases" / "circular.nml").replace(
-            end_time=round(END_FACTOR * fay.phase_end_time(1.0, 850.0, 1000.0), 4), run_name="circular_cost",
-            output_root="runs", progress=False, snapshot_every=0, checkpoint_every=0)
+            end_time=end_time, run_name="circular_cost", output_root="runs", progress=False,
+            snapshot_every=0, checkpoint_every=0)
         path = case.write(work / "circular_cost.nml")
         runs: dict[int, list[dict]] = {1: [], 2: []}
         for repeat in range(args.repeats):
