@@ -234,14 +234,13 @@ def test_negative_pressure_kept_or_zero(probes, precision, tmp_path, negative_pr
         "density_diffusion", f"negative_pressure = '{negative_pressure}', density_diffusion"))
     cloud, phase = layered_cloud(second_rows=5, third_rows=3)
     moves = np.array([False, True, True, False])
+    rest = np.array([0, 850.0, 1000.0, 1000.0])
     got = rates(probes, case, cloud, phase)
-    expected = reference(cloud, phase, moves, np.array([0, 850.0, 1000.0, 1000.0]),
-                         np.array([0, 3.32e-3, 1.0e-3, 1.0e-3]),
+    expected = reference(cloud, phase, moves, rest, np.array([0, 3.32e-3, 1.0e-3, 1.0e-3]),
                          wall=np.array([False, False, False, True]), beta=0.5, cspm=False,
                          diffusion=0.1, tension=negative_pressure == "kept")
     moving = moves[phase]
-    tait = reference(cloud, phase, moves, np.array([0, 850.0, 1000.0, 1000.0]),
-                     np.array([0, 3.32e-3, 1.0e-3, 1.0e-3]))[0]
+    tait = 0.85e5 * ((cloud[5] / rest[phase]) ** 7 - 1)
     assert np.sum(tait[moving] < -100) > 20 and np.sum(tait[moving] > 100) > 20
     assert np.all(got[0][moving] >= 0) == (negative_pressure == "zero")
     tolerance = 1e3 * FIELD_EPSILON[precision]
