@@ -118,6 +118,7 @@ py.install_sources(
   'pyslick/handoff.py',
   'pyslick/oils.py',
   'pyslick/result.py',
+  'pyslick/shallow_water.py',
   'pyslick/runner.py',
   'pyslick/validation.py',
   'pyslick/plot.py',

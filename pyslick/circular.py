@@ -4,13 +4,14 @@ the studies of cases/circular.nml and writes their section of docs/validation.md
 The circular slick is the paper's cylinder spreading as a circle, an axisymmetric flow
 run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law is
 Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
-studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, a run of one to
-two hours here that runs only with --long), another density ratio and another volume, and
-a tank twice as wide. Every
-figure the section gives is computed here from the stored runs: the exponents and k1 of
-the extent and D, the front's Froude number and the similarity solution's k1 and shape at
-it, the observed order of the dx study, the axis against the bulk and the particles'
-spacing from the snapshots, the oil's mass and volume.
+studies: the resolution (dx 0.04, 0.02 and 0.01 m to 8 t_f, the last a run of about three
+hours here that runs only with --long), another density ratio and another volume, and a
+tank twice as wide. Every figure the section gives is computed here from the stored runs:
+the exponents and k1 of the extent and D, the front's Froude number and the similarity
+solution's k1 and shape at it, the shallow-water model of the same release and of each
+run's own layer (pyslick.shallow_water), the observed order of the dx study, the axis
+against the bulk and the particles' spacing from the snapshots, the oil's mass and
+volume.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import fay
+from . import fay, shallow_water
 from .case import Case
 from .result import Result, load_result, read_snapshot
 from . import validation
@@ -46,7 +47,7 @@ BULK_BAND = (0.3, 0.6)
 RUNS = [
     Run("circular-dx0.04", {"particle_spacing": 0.04}),
     Run("circular-dx0.02", {"particle_spacing": 0.02}),
-    Run("circular-dx0.01", {"particle_spacing": 0.01}, end_factor=5.0, long=True),
+    Run("circular-dx0.01", {"particle_spacing": 0.01}, long=True),
     Run("circular-oil900-dx0.04", {"particle_spacing": 0.04, "oil_density": 900.0}),
     Run("circular-column0.5", {"particle_spacing": 0.02, "column_width": 0.5,
                                "column_height": 0.5, "water_depth": 1.5, "tank_length": 3.5}),
@@ -333,16 +334,127 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
                          f"{f.exponent_diameter:.3f} | {f.k1_extent:.3f}, {f.k1_diameter:.3f} | "
                          f"{_cell(fr)} ({count}) | {_cell(similar)} | "
                          f"{100 * (f.k1_extent / similar - 1):+.1f} % |")
+    model_froude = _model_froude(results)
     lines += ["", "![D(t) and the extent against Fay's axisymmetric law](circular_spread.png)", ""]
-    _plot_spread(results, figures / "circular_spread.png")
+    _plot_spread(results, figures / "circular_spread.png", model_froude)
+    lines += _shallow_water(results, model_froude)
 
     lines += _convergence(results)
     lines += _axis(results)
     lines += _lattice(results)
-    lines += _shape(results, figures)
+    lines += _shape(results, figures, model_froude)
     lines += _others(results)
     lines += _domain(results)
     lines += _conservation(results)
+    return lines
+
+
+def _model_froude(results: dict[str, Result]) -> dict[str, float]:
+    """The fronts the shallow-water model is run with: Fay's (Fr = 1) and the front's mean
+    Fr over 2-5 t_f of the finest run of the dx study that has one."""
+    froudes = {"shallow water, Fr = 1 (Fay's k1)": 1.0}
+    for name in reversed(RESOLUTION):
+        if name in results and reached(results[name]) >= SHORT_WINDOW[1] * 0.999:
+            fr, _ = froude(results[name], SHORT_WINDOW)
+            if math.isfinite(fr):
+                froudes[f"shallow water, Fr = {fr:.3f} ({name}, 2-5 t_f)"] = fr
+                break
+    return froudes
+
+
+#: Where the shallow-water model takes up a run's own state, in t_f: late enough that
+#: the layer is shallow, early in the fitting window.
+HANDOVER = 3.0
+
+
+def shallow_water_from(result: Result, froude: float, factor: float = HANDOVER,
+                       end: float = WINDOW[1], profile_times: tuple[float, ...] = ()
+                       ) -> shallow_water.Spreading | None:
+    """The shallow-water model (pyslick.shallow_water) started from the run's own layer at
+    the stored profile nearest `factor` t_f that has a snapshot at the same step, run to
+    `end` t_f with its front at `froude` and its layer at `profile_times` (s); None if no
+    profile has one. The cells are the
+    profile's bins out to the last with oil (thickness at least 0.1 mm, so that none is
+    empty), each node's velocity the mean radial velocity of the oil particles in the
+    bins beside it (the snapshots hold no masses, so the mean is by particle)."""
+    spill = spill_of(result)
+    profile = result.profile()
+    snapshots = {}
+    for path in result.directory.glob("snapshot_*.vtk"):
+        snapshots[path] = _snapshot(path)[0]
+    times = np.unique(profile["time"])
+    pairs = [(t, path) for t in times for path, ts in snapshots.items()
+             if abs(ts - t) <= 1e-7 * max(t, 1.0)]   # the snapshot's header has 9 digits
+    if not pairs:
+        return None
+    start, path = min(pairs, key=lambda pair: abs(pair[0] - factor * spill.t_f))
+    if start >= end * spill.t_f:
+        return None
+    centre = result.summary["case_values"]["spread_centre"]
+    rows = profile["time"] == start
+    radius = profile["x"][rows] - centre
+    thickness = profile["thickness"][rows]
+    width = float(np.median(np.diff(radius)))
+    inside = radius > -width / 2
+    radius, thickness = radius[inside], thickness[inside]
+    last = int(np.max(np.nonzero(thickness > 0)[0]))
+    edges = np.concatenate([[0.0], radius[:last + 1] + width / 2])
+    _, points, fields = _snapshot(path)
+    oil = fields["phase"] == 1
+    oil_radius, oil_speed = points[oil, 0] - centre, fields["velocity"][oil, 0]
+    bin_of = np.digitize(oil_radius, edges) - 1
+    speeds = np.array([oil_speed[bin_of == k].mean() if np.any(bin_of == k) else np.nan
+                       for k in range(last + 1)])
+    known = np.isfinite(speeds)
+    middle = 0.5 * (edges[1:] + edges[:-1])
+    speeds = np.interp(middle, middle[known], speeds[known])
+    velocity = np.concatenate([[0.0], np.interp(edges[1:], middle, speeds)])
+    return shallow_water.spread(edges, np.maximum(thickness[:last + 1], 1e-4), velocity,
+                                float(start), spill.reduced, froude, end * spill.t_f,
+                                profile_times=profile_times)
+
+
+def _shallow_water(results: dict[str, Result], froudes: dict[str, float]) -> list[str]:
+    runs = {name: results[name] for name in RESOLUTION if name in results}
+    lines = ["## The shallow-water model of the same release", "",
+            "`pyslick.shallow_water` solves the layer's depth-averaged equations on deep, "
+            "still water from the column at rest, its front at u_N = Fr sqrt(g' h_N) "
+            "(Rottman & Simpson 1983): tests/test_shallow_water.py has its slumping against "
+            "the dam break's exact speed and its late times against the similarity solution "
+            "above. It is what hydrostatic spreading of this release does over the windows "
+            "the runs are fitted on, the reference for an exponent over a finite window. "
+            "It is hydrostatic from the first instant, where the column, twice as high as "
+            "its radius, is not, and its water is deep and still, where the runs' moves: "
+            "before about 2 t_f it models the collapse rather than checks it.", ""] \
+        + validation.shallow_water_table(runs, froudes) + [""]
+    label, fr = list(froudes.items())[-1]
+    rows = []
+    for name, r in runs.items():
+        if reached(r) < WINDOW[1] * 0.999:
+            continue
+        model = shallow_water_from(r, fr)
+        if model is None:
+            continue
+        spill = spill_of(r)
+        inside = (r.time >= model.start_time) & (r.time <= WINDOW[1] * spill.t_f * (1 + 1e-9))
+        run_exponent = np.polyfit(np.log(r.time[inside]), np.log(r.diameter[inside]), 1)[0]
+        rows.append(f"| {name} | {model.start_time / spill.t_f:.2f} | "
+                    f"{2 * model.half_length[0]:.3f}, "
+                    f"{float(np.interp(model.start_time, r.time, r.diameter)):.3f} | "
+                    + " | ".join(f"{2 * model.at(t * spill.t_f):.3f}, "
+                                 f"{value_at(r, t, 'diameter'):.3f}" for t in (5.0, WINDOW[1]))
+                    + f" | {model.exponent(model.start_time, WINDOW[1] * spill.t_f):.3f}, "
+                    f"{run_exponent:.3f} |")
+    if rows:
+        lines += [f"The same model taken up from each run's own layer at the stored profile "
+                  f"nearest {HANDOVER:g} t_f that has a snapshot at its step (the profile's "
+                  "bins as cells, the oil particles' mean radial velocity in each; "
+                  f"{label.split(', ', 1)[1]}), to {WINDOW[1]:g} t_f, against the run: how "
+                  "far the run's spreading after that is the hydrostatic spreading of its own "
+                  "state.", "",
+                  "| run | from (t_f) | D there: model, run (m) | D(5 t_f): model, run (m) | "
+                  f"D({WINDOW[1]:g} t_f): model, run (m) | exponent of D to {WINDOW[1]:g} "
+                  "t_f: model, run |", "|---|---|---|---|---|---|"] + rows + [""]
     return lines
 
 
@@ -449,7 +561,7 @@ def _domain(results: dict[str, Result]) -> list[str]:
     return lines + [""]
 
 
-def _shape(results: dict[str, Result], figures: Path) -> list[str]:
+def _shape(results: dict[str, Result], figures: Path, froudes: dict[str, float]) -> list[str]:
     name = "circular-dx0.02" if "circular-dx0.02" in results else RESOLUTION[0]
     r = results[name]
     fr, _ = froude(r)
@@ -462,7 +574,74 @@ def _shape(results: dict[str, Result], figures: Path) -> list[str]:
     lines += [f"| {t:.2f} | {m:.3f} |" for t, m in misfit]
     lines += ["", "![The thickness profile against the similarity shape](circular_profile.png)", ""]
     plot_profile_against(r, fr, axisymmetric_shape, figures / "circular_profile.png", "r")
-    return lines
+    return lines + _shape_against_model(r, name, froudes, figures)
+
+
+#: Where the runs' layer is set against the shallow-water model's, in t_f.
+MODEL_PROFILE_TIMES = (2.0, 3.0, 5.0, 8.0)
+
+
+def _layer_figures(radius: np.ndarray, thickness: np.ndarray, front: float) -> tuple[float, ...]:
+    """(mean h within 0.1 m of the axis, mean h over 0.2-0.8 of the front's radius, the
+    head's largest h over its outer fifth), m, of a layer given at radii (m)."""
+    def mean(inside):
+        return float(np.mean(thickness[inside])) if np.any(inside) else float("nan")
+    head = (radius > 0.8 * front) & (radius <= front)
+    return (mean(radius < 0.1), mean((radius > 0.2 * front) & (radius < 0.8 * front)),
+            float(np.max(thickness[head])) if np.any(head) else float("nan"))
+
+
+def _shape_against_model(r: Result, name: str, froudes: dict[str, float],
+                         figures: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    spill = spill_of(r)
+    label, fr = list(froudes.items())[-1]
+    profile = r.profile()
+    centre = r.summary["case_values"]["spread_centre"]
+    stored = np.unique(profile["time"])
+    times = sorted({float(stored[np.argmin(np.abs(stored - f * spill.t_f))])
+                    for f in MODEL_PROFILE_TIMES if f <= reached(r) * (1 + 1e-6)})
+    model = validation.shallow_water_of(r, fr, max(WINDOW[1], times[-1] / spill.t_f),
+                                        profile_times=tuple(times))
+    lines = ["The same profiles against the shallow-water model of the release (above; "
+             f"{label.split(', ', 1)[1]}) at the same times, in metres: the front's radius "
+             "(the run's extent / 2), the mean thickness within 0.1 m of the axis and over "
+             "0.2-0.8 of the front's radius, and the head's largest over its outer fifth.", "",
+             "| t / t_f | front (m): run, model | h at the axis (mm): run, model | "
+             "h over 0.2-0.8 (mm): run, model | head h_N (mm): run, model |",
+             "|---|---|---|---|---|"]
+    figure, axis = plt.subplots(figsize=(7, 4))
+    for k, time in enumerate(times):
+        rows = profile["time"] == time
+        radius = profile["x"][rows] - centre
+        thickness = profile["thickness"][rows]
+        front = float(np.interp(time, r.time, r.extent)) / 2
+        nodes, cells = model.profiles[time]
+        middle = 0.5 * (nodes[1:] + nodes[:-1])
+        run_h = _layer_figures(radius, thickness, front)
+        model_h = _layer_figures(middle, cells, float(nodes[-1]))
+        lines.append(f"| {time / spill.t_f:.2f} | {front:.3f}, {nodes[-1]:.3f} | "
+                     + " | ".join(f"{1000 * a:.1f}, {1000 * b:.1f}"
+                                  for a, b in zip(run_h, model_h)) + " |")
+        axis.plot(radius, thickness, ".", ms=3, color=f"C{k}",
+                  label=f"{name}, t = {time / spill.t_f:.1f} t_f")
+        axis.plot(np.append(middle, nodes[-1]), np.append(cells, cells[-1]), "-",
+                  color=f"C{k}", lw=1)
+    axis.set_xlabel("r (m)")
+    axis.set_ylabel("h (m)")
+    axis.set_ylim(0, 0.25)
+    axis.set_title(f"Thickness: the run (dots) and the shallow-water model (lines), {label}",
+                   fontsize=8)
+    axis.legend(fontsize=7)
+    figure.tight_layout()
+    figure.savefig(figures / "circular_profile_model.png", dpi=120)
+    plt.close(figure)
+    return lines + ["", "![The thickness profile against the shallow-water model]"
+                    "(circular_profile_model.png)", ""]
 
 
 def _others(results: dict[str, Result]) -> list[str]:
@@ -511,7 +690,7 @@ def _loop_time(result: Result) -> str:
     return f"{loop} (from step {resumed:,})" if resumed else loop
 
 
-def _plot_spread(results: dict[str, Result], path: Path) -> None:
+def _plot_spread(results: dict[str, Result], path: Path, froudes: dict[str, float]) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -529,6 +708,10 @@ def _plot_spread(results: dict[str, Result], path: Path) -> None:
     t = np.linspace(0.1, 8.0, 200) * t_f(any_run)
     axis.plot(t / t_f(any_run), fay_diameter(any_run, t), color="k",
               label="Fay, axisymmetric (k1 = 1.14)")
+    label, fr = list(froudes.items())[-1]
+    model = validation.shallow_water_of(any_run, fr)
+    axis.plot(model.time / t_f(any_run), 2 * model.half_length, "-.", color="0.4",
+              label=f"D, {label}")
     axis.axvspan(*WINDOW, color="0.93")
     axis.set_xscale("log")
     axis.set_yscale("log")

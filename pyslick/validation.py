@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from . import fay
+from . import fay, shallow_water
 from .case import Case
 from .result import Result, load_result
 
@@ -189,15 +189,73 @@ def fit(result: Result, window: tuple[float, float] = FIT_WINDOW, axisymmetric: 
     spill = spill_of(result)
     t = result.time
     inside = (t >= window[0] * spill.t_f) & (t <= window[1] * spill.t_f * (1 + 1e-9))
-    power = 0.25 if axisymmetric else 1 / 3
-    scale = (spill.reduced * spill.oil * t[inside] ** 2) ** power
     values = []
     for series in (result.extent, result.diameter):
-        half_length = series[inside] / 2
-        exponent = np.polyfit(np.log(t[inside]), np.log(half_length), 1)[0]
-        values += [float(exponent), float(np.sum(half_length * scale) / np.sum(scale**2))]
+        values += power_law(t[inside], series[inside] / 2, spill.reduced, spill.oil,
+                            axisymmetric)
     return Fit(values[0], values[2], values[1], values[3],
                (window[0], min(window[1], float(t[-1] / spill.t_f))))
+
+
+def power_law(time: np.ndarray, half_length: np.ndarray, reduced: float, amount: float,
+              axisymmetric: bool) -> list[float]:
+    """[exponent, k1] of a half-length (m) against time (s): the power of t by least squares
+    in log-log, and Fay's k1 of l = k1 (g' A t^2)^(1/3), or k1 (g' V t^2)^(1/4), by least
+    squares in l (g' in m/s2, the amount A in m2 or V in m3)."""
+    power = 0.25 if axisymmetric else 1 / 3
+    scale = (reduced * amount * time**2) ** power
+    exponent = np.polyfit(np.log(time), np.log(half_length), 1)[0]
+    return [float(exponent), float(np.sum(half_length * scale) / np.sum(scale**2))]
+
+
+def shallow_water_of(result: Result, froude: float, end: float = FIT_WINDOW[1],
+                     profile_times: tuple[float, ...] = ()) -> shallow_water.Spreading:
+    """The shallow-water model (pyslick.shallow_water) of a run's release: its column, its
+    g', the front at `froude`, to `end` t_f, with its layer at `profile_times` (s)."""
+    values = result.summary["case_values"]
+    spill = spill_of(result)
+    return shallow_water.release(values["column_height"], values["column_width"] / 2,
+                                 spill.reduced, froude, end * spill.t_f,
+                                 axisymmetric=values.get("geometry") == "axisymmetric",
+                                 profile_times=profile_times)
+
+
+#: The times (t_f) of the shallow-water table, and its two windows.
+SHALLOW_TIMES = (1.0, 2.0, 5.0, 8.0)
+SHALLOW_WINDOWS = ((2.0, 5.0), FIT_WINDOW)
+
+
+def shallow_water_table(runs: dict[str, Result], froudes: dict[str, float]) -> list[str]:
+    """D at SHALLOW_TIMES, its exponent over each of SHALLOW_WINDOWS and its k1 over the
+    last, of the shallow-water model at each of `froudes` (label -> Fr) and of `runs`
+    (label -> run, all of one spill), as rows of a table."""
+    any_run = next(iter(runs.values()))
+    spill = spill_of(any_run)
+    axisymmetric = any_run.summary["case_values"].get("geometry") == "axisymmetric"
+    header = ("| | " + " | ".join(f"D({t:g} t_f) (m)" for t in SHALLOW_TIMES) + " | "
+              + " | ".join(f"exponent of D {a:g}-{b:g} t_f" for a, b in SHALLOW_WINDOWS)
+              + f" | k1 of D {SHALLOW_WINDOWS[-1][0]:g}-{SHALLOW_WINDOWS[-1][1]:g} t_f |")
+    lines = [header, "|---|" + "---|" * (len(SHALLOW_TIMES) + len(SHALLOW_WINDOWS) + 1)]
+    for label, froude in froudes.items():
+        model = shallow_water_of(any_run, froude)
+        cells = [f"{2 * model.at(t * spill.t_f):.3f}" for t in SHALLOW_TIMES]
+        for a, b in SHALLOW_WINDOWS:
+            cells.append(f"{model.exponent(a * spill.t_f, b * spill.t_f):.3f}")
+        inside = (model.time >= SHALLOW_WINDOWS[-1][0] * spill.t_f)
+        k1 = power_law(model.time[inside], model.half_length[inside], spill.reduced,
+                       model.amount, axisymmetric)[1]
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {k1:.3f} |")
+    for label, r in runs.items():
+        reach = float(r.time[-1] / spill_of(r).t_f)
+        cells = [f"{value_at(r, t, 'diameter'):.3f}" if t <= reach * (1 + 1e-6) else "-"
+                 for t in SHALLOW_TIMES]
+        for window in SHALLOW_WINDOWS:
+            enough = reach >= window[1] * 0.999
+            f = fit(r, window, axisymmetric) if enough else None
+            cells.append(f"{f.exponent_diameter:.3f}" if f else "-")
+        cells.append(f"{f.k1_diameter:.3f}" if f else "-")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
 
 
 @dataclass
@@ -364,7 +422,23 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
         "![D(t) and the extent against Fay's laws](validation_spread.png)",
         "",
     ]
-    _plot_spread(results, spill, figures / "validation_spread.png")
+    froudes = {"shallow water, Fr = 1": 1.0}
+    if front:
+        mean = float(np.mean([f.froude for f in front]))
+        froudes[f"shallow water, Fr = {mean:.3f} (the floating run's front)"] = mean
+    _plot_spread(results, spill, figures / "validation_spread.png", froudes)
+    resolution = {r.name: results[r.name] for r in STUDIES["resolution"] if r.name in results}
+    lines += ["## The shallow-water model of the same release", "",
+              "`pyslick.shallow_water` solves the layer's depth-averaged equations on deep, "
+              "still water from the column at rest, its front at u_N = Fr sqrt(g' h_N) "
+              "(Rottman & Simpson 1983; tests/test_shallow_water.py: its slumping at the dam "
+              "break's exact speed, its late times the similarity solution of the next "
+              "section). It is what hydrostatic spreading of this release does over the "
+              "fitting window, the reference for an exponent over a finite window. It is "
+              "hydrostatic from the first instant, where the square column is not, and its "
+              "water is deep and still, where the runs' moves: before about 2 t_f it models "
+              "the collapse rather than checks it.", ""] \
+        + shallow_water_table(resolution, froudes) + [""]
 
     lines += ["## The front", "",
               "The similarity solution of a planar slick spreading as a layer on deep water "
@@ -584,7 +658,7 @@ def _conservation(results: dict[str, Result]) -> list[str]:
     return lines
 
 
-def _plot_spread(results, spill, path):
+def _plot_spread(results, spill, path, froudes: dict[str, float]):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -608,6 +682,10 @@ def _plot_spread(results, spill, path):
     axis.plot(t / spill.t_f, fay_planar(spill, t), color="k", label="Fay, planar (k1 = 1.5)")
     axis.plot(t / spill.t_f, fay_axisymmetric(spill, t), color="grey",
               label="Fay, axisymmetric (k1 = 1.14)")
+    label, fr = list(froudes.items())[-1]
+    model = shallow_water_of(results["floating"], fr, end)
+    axis.plot(model.time / spill.t_f, 2 * model.half_length, "-.", color="0.4",
+              label=f"D, {label}")
     axis.axvspan(*FIT_WINDOW, color="0.93")
     axis.set_xscale("log")
     axis.set_yscale("log")

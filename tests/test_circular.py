@@ -94,6 +94,28 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
                     "## The thickness profile", "## Conservation and cost"):
         assert heading in text
     assert (tmp_path / "circular_spread.png").is_file()
+    # The shallow-water model of the release, and of the run's own layer at 2 t_f.
+    t_f = validation.spill_of(result).t_f
+    model = validation.shallow_water_of(result, 1.0)
+    assert f"| shallow water, Fr = 1 (Fay's k1) | {2 * model.at(t_f):.3f} | " \
+        f"{2 * model.at(2 * t_f):.3f} | {2 * model.at(5 * t_f):.3f} |" in text
+    assert f"| circular-dx0.02 | {circular.value_at(result, 1.0, 'diameter'):.3f} | " \
+        f"{circular.value_at(result, 2.0, 'diameter'):.3f} | - | - | - | - | - |" in text
+    taken = circular.shallow_water_from(result, 1.0, factor=2.0, end=3.0)
+    profile_times = np.unique(result.profile()["time"])
+    assert taken.start_time in profile_times
+    assert abs(taken.start_time - 2 * t_f) <= np.min(np.abs(profile_times - 2 * t_f)) + 1e-12
+    assert taken.amount == pytest.approx(rest, rel=0.1)
+    assert taken.time[-1] == pytest.approx(3 * t_f)
+    assert circular.shallow_water_from(result, 1.0, factor=4.0, end=1.0) is None
+    # The profiles against the model's layer at the same times (here 2 and 3 t_f).
+    stored = np.unique(result.profile()["time"])
+    near_two = float(stored[np.argmin(np.abs(stored - 2 * t_f))])
+    layer = validation.shallow_water_of(result, 1.0, profile_times=(near_two,))
+    nodes, _ = layer.profiles[near_two]
+    front = float(np.interp(near_two, result.time, result.extent)) / 2
+    assert f"| {near_two / t_f:.2f} | {front:.3f}, {nodes[-1]:.3f} |" in text
+    assert (tmp_path / "circular_profile_model.png").is_file()
     assert "| circular-dx0.02 | 0.1 | completed | 3.03 |" in text
     # A finer run that stopped before the fit window is reported as far as it went.
     keep = result.time <= 1.5 * 0.8244

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import SMALL_CASE, write_case
+import pyslick
 from pyslick import validation
 from pyslick.result import Result
 
@@ -166,3 +167,27 @@ def test_paper_workflow_with_four_models(tmp_path):
     assert float(cells[9]) == pytest.approx(2.146, rel=2e-3)
     assert float(cells[6]) == pytest.approx(circular.diameter_final, abs=1e-4)
     assert all(path.is_file() for path in files)
+
+
+def test_the_shallow_water_table_and_figure_of_a_small_planar_run(tmp_path):
+    # The floating section's table and figure: the model of the run's release at Fr = 1
+    # and at another Fr, then the run, as far as it went.
+    case = write_case(tmp_path, FLOATING_SMALL.replace("cfl_number = 0.1 /",
+                                                       "cfl_number = 0.1, end_time = 2.5 /"),
+                      "floating.nml")
+    result = pyslick.run(pyslick.Case.load(case).replace(output_root=str(tmp_path / "runs")),
+                         quiet=True, threads=1)
+    froudes = {"shallow water, Fr = 1": 1.0, "shallow water, Fr = 1.2": 1.2}
+    text = "\n".join(validation.shallow_water_table({"floating": result}, froudes))
+    t_f = validation.spill_of(result).t_f
+    model = validation.shallow_water_of(result, 1.0)
+    assert not model.start_time and model.amount == pytest.approx(1.0)   # the 1 m column
+    assert f"| shallow water, Fr = 1 | {2 * model.at(t_f):.3f} | {2 * model.at(2 * t_f):.3f} |" \
+        in text
+    faster = validation.shallow_water_of(result, 1.2)
+    assert faster.at(5 * t_f) > model.at(5 * t_f)
+    assert f"| floating | {validation.value_at(result, 1, 'diameter'):.3f} | " \
+        f"{validation.value_at(result, 2, 'diameter'):.3f} | - | - | - | - | - |" in text
+    validation._plot_spread({"floating": result}, validation.spill_of(result),
+                            tmp_path / "spread.png", froudes)
+    assert (tmp_path / "spread.png").is_file()
