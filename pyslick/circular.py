@@ -441,8 +441,9 @@ def _shallow_water(results: dict[str, Result], froudes: dict[str, float]) -> lis
         rows.append(f"| {name} | {model.start_time / spill.t_f:.2f} | "
                     f"{2 * model.half_length[0]:.3f}, "
                     f"{float(np.interp(model.start_time, r.time, r.diameter)):.3f} | "
-                    + " | ".join(f"{2 * model.at(t * spill.t_f):.3f}, "
-                                 f"{value_at(r, t, 'diameter'):.3f}" for t in (5.0, WINDOW[1]))
+                    + " | ".join(("-" if t * spill.t_f < model.start_time else
+                                  f"{2 * model.at(t * spill.t_f):.3f}")
+                                 + f", {value_at(r, t, 'diameter'):.3f}" for t in (5.0, WINDOW[1]))
                     + f" | {model.exponent(model.start_time, WINDOW[1] * spill.t_f):.3f}, "
                     f"{run_exponent:.3f} |")
     if rows:
@@ -459,14 +460,16 @@ def _shallow_water(results: dict[str, Result], froudes: dict[str, float]) -> lis
 
 
 #: Where the dx study compares the extent, in t_f: at the end of the gravity-inertial
-#: phase and late in the window.
-CONVERGENCE_TIMES = (1.0, 5.0)
+#: phase, late in the window and at its end.
+CONVERGENCE_TIMES = (1.0, 5.0, 8.0)
 
 
 def _convergence(results: dict[str, Result]) -> list[str]:
     names = [n for n in RESOLUTION if n in results]
     lines = ["## Convergence", "",
-             "The extent at t_f and at 5 t_f of each run that reached it, and its change "
+             "The extent at "
+             + ", ".join("t_f" if t == 1 else f"{t:g} t_f" for t in CONVERGENCE_TIMES)
+             + " of each run that reached it, and its change "
              "from the next coarser run (the extent is read off the thickness profile's "
              "bins, 2 dx wide: one bin is 1-2 % of it at t_f):", "",
              "| run | dx (m) | reached (t_f) | "
