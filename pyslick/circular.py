@@ -373,10 +373,10 @@ def shallow_water_from(result: Result, froude: float, factor: float = HANDOVER,
     """The shallow-water model (pyslick.shallow_water) started from the run's own layer at
     the stored profile nearest `factor` t_f that has a snapshot at the same step, run to
     `end` t_f with its front at `froude` and its layer at `profile_times` (s); None if no
-    profile has one. The cells are the
-    profile's bins out to the last with oil (thickness at least 0.1 mm, so that none is
-    empty), each node's velocity the mean radial velocity of the oil particles in the
-    bins beside it (the snapshots hold no masses, so the mean is by particle)."""
+    profile has one. The cells are the profile's bins out to the last with oil (thickness
+    at least 0.1 mm, so that none is empty), each node's velocity the mean radial velocity
+    of the oil particles in the bins beside it (the snapshots hold no masses, so the mean
+    is by particle)."""
     spill = spill_of(result)
     profile = result.profile()
     snapshots = {}
@@ -611,7 +611,7 @@ def _shape_against_model(r: Result, name: str, froudes: dict[str, float],
     model = validation.shallow_water_of(r, fr, max(WINDOW[1], times[-1] / spill.t_f),
                                         profile_times=tuple(times))
     lines = ["The same profiles against the shallow-water model of the release (above; "
-             f"{label.split(', ', 1)[1]}) at the same times, in metres: the front's radius "
+             f"{label.split(', ', 1)[1]}) at the same times: the front's radius "
              "(the run's extent / 2), the mean thickness within 0.1 m of the axis and over "
              "0.2-0.8 of the front's radius, and the head's largest over its outer fifth.", "",
              "| t / t_f | front (m): run, model | h at the axis (mm): run, model | "

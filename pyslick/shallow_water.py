@@ -12,8 +12,10 @@ k = 0 planar, 1 axisymmetric, with the front moving at u_N = Fr sqrt(g' h_N) (th
 gravity-current front condition of Benjamin 1968, used for lock releases by Rottman &
 Simpson 1983 and Huppert & Simpson 1980). Its late-time limit is the similarity solution
 whose k1 the validation derives (planar k1^3 = 27 Fr^2 / (24 - 4 Fr^2), axisymmetric k1^4
-= 16 Fr^2 / (pi (4 - Fr^2))); tests/test_shallow_water.py checks both, and the mass, to
-the last digits.
+= 16 Fr^2 / (pi (4 - Fr^2))), approached slowly and, on rings, oscillating (Grundy &
+Rottman 1985). tests/test_shallow_water.py checks the slumping against the dam break's
+exact speed, both limits to 0.5 %, and the similarity state kept to 1e-3 when taken up
+as a start.
 
 The scheme is Lagrangian: cells of fixed volume between nodes that move with the flow,
 node 0 on the symmetry line, the last node the front; pressure g' h^2 / 2 per unit
