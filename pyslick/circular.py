@@ -5,8 +5,8 @@ The circular slick is the paper's cylinder spreading as a circle, an axisymmetri
 run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law is
 Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
 studies: the resolution (dx 0.04, 0.02 and 0.01 m to 8 t_f, the last a run of about three
-hours here that runs only with --long), another density ratio and another volume, and a
-tank twice as wide. Every figure the section gives is computed here from the stored runs:
+hours here that runs only with --long), another density ratio and another volume, a
+tank twice as wide and B four times as stiff. Every figure the section gives is computed here from the stored runs:
 the exponents and k1 of the extent and D, the front's Froude number and the similarity
 solution's k1 and shape at it, the shallow-water model of the same release and of each
 run's own layer (pyslick.shallow_water), the observed order of the dx study, the axis
@@ -52,11 +52,14 @@ RUNS = [
     Run("circular-column0.5", {"particle_spacing": 0.02, "column_width": 0.5,
                                "column_height": 0.5, "water_depth": 1.5, "tank_length": 3.5}),
     Run("circular-tank12-dx0.04", {"particle_spacing": 0.04, "tank_length": 12.5}),
+    Run("circular-b8e4-dx0.02", {"particle_spacing": 0.02, "eos_b": 8.0e4}),
 ]
 RESOLUTION = ("circular-dx0.04", "circular-dx0.02", "circular-dx0.01")
 OTHERS = {"circular-oil900-dx0.04": "circular-dx0.04", "circular-column0.5": "circular-dx0.04"}
 #: The domain study: the tank twice as wide (12 m in radius), against the 6 m one.
 DOMAIN = ("circular-tank12-dx0.04", "circular-dx0.04")
+#: The stiffness study: the case's B and four times it (the sound speed twice), at dx = 0.02 m.
+STIFFNESS = ("circular-dx0.02", "circular-b8e4-dx0.02")
 
 
 #: The snapshots, read once for the axis's table and the lattice's (a few at a time: the
@@ -345,6 +348,7 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
     lines += _shape(results, figures, model_froude)
     lines += _others(results)
     lines += _domain(results)
+    lines += _stiffness(results)
     lines += _conservation(results)
     return lines
 
@@ -561,6 +565,31 @@ def _domain(results: dict[str, Result]) -> list[str]:
                      + " | ".join(_cell(value_at(r, t, "diameter")) for t in late)
                      + f" | {short.exponent_diameter:.3f} | {whole.exponent_diameter:.3f} | "
                        f"{whole.k1_diameter:.3f} |")
+    return lines + [""]
+
+
+def _stiffness(results: dict[str, Result]) -> list[str]:
+    if not all(name in results for name in STIFFNESS):
+        return []
+    times = (1.0, SHORT_WINDOW[1], WINDOW[1])
+    lines = ["## The equation of state's stiffness", "",
+             "The case's B against four times it (the sound speed twice; the water's c0 = "
+             "sqrt(7 B / rho_w)) at dx = 0.02 m: how much the weak compressibility is part "
+             "of the answer.", "",
+             "| run | B (Pa) | water's c0 (m/s) | reached (t_f) | "
+             + " | ".join(f"extent({t:g} t_f) (m)" for t in times) + " | "
+             + " | ".join(f"D({t:g} t_f) (m)" for t in times)
+             + " | exponent 2-8 t_f (extent, D) |",
+             "|---|---|---|---|" + "---|" * (2 * len(times)) + "---|"]
+    for name in STIFFNESS:
+        r = results[name]
+        values = r.summary["case_values"]
+        c0 = math.sqrt(values["eos_gamma"] * values["eos_b"] / values["water_density"])
+        f = fit(r, WINDOW)
+        lines.append(f"| {name} | {values['eos_b']:g} | {c0:.1f} | {reached(r):.2f} | "
+                     + " | ".join(_cell(value_at(r, t)) for t in times) + " | "
+                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in times)
+                     + f" | {f.exponent_extent:.3f}, {f.exponent_diameter:.3f} |")
     return lines + [""]
 
 

@@ -132,6 +132,12 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     assert sum(line.startswith(("| circular-tank12-dx0.04 | completed | 3.03 |",
                                 "| circular-dx0.04 | completed | 3.03 |"))
                for line in tank.split("## The tank")[1].splitlines()) == 2
+    # The stiffness study when both its runs are there (here the same run twice).
+    stiff = "\n".join(circular.section({"circular-dx0.02": result,
+                                        "circular-b8e4-dx0.02": result}, tmp_path))
+    assert "## The equation of state's stiffness" in stiff
+    assert "## The equation of state's stiffness" not in text
+    assert "| circular-b8e4-dx0.02 | 20000 | 11.8 | 3.03 |" in stiff
     assert "At 1 t_f: no observed order (circular-dx0.04 not run)." in text
     assert "At 5 t_f: no observed order (circular-dx0.02 did not reach it; circular-dx0.01 did " \
         "not reach it; circular-dx0.04 not run)." in text
