@@ -26,6 +26,7 @@ module slick_equations
   private
   public :: rate_set, start_scheme, evaluate_kernels, renormalise_density
   public :: equation_of_state, compute_rates, tait_pressure, tait_sound_speed, tait_density
+  public :: tait_hydrostatic
   public :: thread_share
 
   !> Rates of change of the moving particles, the sums they come from, and the
@@ -229,6 +230,19 @@ contains
     real(dp), intent(in) :: rest_density, b, gamma, pressure
     tait_density = rest_density * (1.0_dp + pressure / b)**(1.0_dp / gamma)
   end function tait_density
+
+  !> Pressure (Pa) at `depth` (m) below a level at `top_pressure` in a Tait fluid at rest:
+  !> dP/dd = rho(P) g, whose density grows with the pressure it carries. With
+  !> u = 1 + P/B it integrates to u**(1 - 1/gamma) = u_top**(1 - 1/gamma)
+  !> + (1 - 1/gamma) rho0 g d / B; rho0 g d alone leaves the column lighter than its
+  !> weight, and it settles.
+  elemental real(dp) function tait_hydrostatic(rest_density, b, gamma, g, top_pressure, depth)
+    real(dp), intent(in) :: rest_density, b, gamma, g, top_pressure, depth
+    real(dp) :: power
+    power = 1.0_dp - 1.0_dp / gamma
+    tait_hydrostatic = b * (((1.0_dp + top_pressure / b)**power &
+                             + power * rest_density * g * depth / b)**(1.0_dp / power) - 1.0_dp)
+  end function tait_hydrostatic
 
   !> Sound speed sqrt(dP/drho) of the Tait equation, in m/s.
   elemental real(wp) function tait_sound_speed(rest_density, b, gamma, density)

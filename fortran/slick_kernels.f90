@@ -9,7 +9,7 @@ module slick_kernels
   private
   public :: kernel_cubic_spline, kernel_wendland_c2
   public :: kernel_support_factor, kernel_value, kernel_derivative, kernel_id
-  public :: kernel_normalisation, kernel_on_pairs
+  public :: kernel_normalisation, kernel_on_pairs, lattice_moment
 
   integer, parameter :: kernel_cubic_spline = 1
   integer, parameter :: kernel_wendland_c2 = 2
@@ -90,6 +90,30 @@ contains
       end if
     end select
   end function kernel_derivative
+
+  !> The kernel gradient's first moment along one axis on the square (cubic) lattice of
+  !> unit spacing with h = ratio: M = sum_b (x_b - x_a) dW_ab/dx_a over the lattice's nodes,
+  !> each of unit volume. Each node's sum is 1 in the continuum; on the lattice it is not
+  !> (0.974 for Wendland C2 at h = 1.3 dx), and a pressure gradient summed on it is M times
+  !> the true one.
+  pure real(dp) function lattice_moment(kind, dim, ratio)
+    integer, intent(in) :: kind, dim
+    real(dp), intent(in) :: ratio
+    integer :: i, j, k, reach, last_k
+    real(dp) :: r
+    reach = ceiling(kernel_support_factor * ratio)
+    last_k = merge(reach, 0, dim == 3)
+    lattice_moment = 0.0_dp
+    do k = -last_k, last_k
+      do j = -reach, reach
+        do i = -reach, reach
+          r = sqrt(real(i * i + j * j + k * k, dp))
+          if (r > 0.0_dp) lattice_moment = lattice_moment &
+            - real(i * i, dp) * kernel_derivative(kind, dim, r, ratio) / r
+        end do
+      end do
+    end do
+  end function lattice_moment
 
   !> W and (dW/dr)/r for many (r, h) at once, in the dimension `dim`, in the solver's
   !> precision (wp). The same values as kernel_value and kernel_derivative / r, written

@@ -14,6 +14,9 @@ module slick_model
     real(wp) :: moment_floor = 0.25_wp        !< smallest CSPM moment divided by
     real(wp) :: density_diffusion = 0.0_wp    !< delta of the density diffusion, 0 = none
     real(dp) :: gravity = 9.81_dp             !< m/s2, acting in -y
+    !> m/s2, the pressure gradient per unit density of the fluid at rest under the model's
+    !> pressure sum: gravity over the lattice's kernel moment (slick_scene::rest_gravity)
+    real(dp) :: rest_gravity = 9.81_dp
     logical :: cspm_gradient = .true.         !< divide the pressure term by the moments
     logical :: laminar_viscosity = .true.     !< the viscous term of Eq. 2
     logical :: variable_smoothing = .true.    !< Eq. 5

@@ -10,8 +10,8 @@ module slick_scene
   use slick_particles, only: particle_set, allocate_particles
   use slick_boundary, only: plane_set, make_planes
   use slick_axis, only: ring_length
-  use slick_equations, only: tait_density, tait_sound_speed, tait_pressure
-  use slick_kernels, only: kernel_id, kernel_support_factor
+  use slick_equations, only: tait_density, tait_sound_speed, tait_pressure, tait_hydrostatic
+  use slick_kernels, only: kernel_id, kernel_support_factor, lattice_moment
   implicit none
   private
   public :: build_model, build_phases, build_particles, build_planes, lattice_counts
@@ -27,6 +27,7 @@ contains
     model%av_beta = real(case%sph%av_beta, wp)
     model%av_epsilon = real(case%sph%av_epsilon, wp)
     model%gravity = effective_gravity(case)
+    model%rest_gravity = rest_gravity(case)
     model%moment_floor = real(case%sph%cspm_moment_floor, wp)
     model%density_diffusion = real(case%sph%density_diffusion, wp)
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
@@ -40,6 +41,19 @@ contains
     if (model%axisymmetric) model%axis_park = real(park_distance(case), wp)
     if (model%axisymmetric) model%axis_split_area = real(2.0_dp * case%scene%particle_spacing**2, wp)
   end function build_model
+
+  !> The pressure gradient per unit density (m/s2) that holds a fluid at rest on the
+  !> lattice under the case's pressure sum. The symmetric sum over the lattice is its
+  !> kernel moment M times the true gradient (0.974 for Wendland C2 at h = 1.3 dx), so the
+  !> fluid is at rest under dP/dz = -rho g / M, the pressure it starts from; the CSPM sum
+  !> is divided by its moments and holds rho g. Started from rho g, a 3 m tank of water
+  !> settled and rang (docs/model.md).
+  pure real(dp) function rest_gravity(case)
+    type(case_config), intent(in) :: case
+    rest_gravity = effective_gravity(case)
+    if (case%sph%pressure_gradient /= 'cspm') rest_gravity = rest_gravity &
+      / lattice_moment(kernel_id(case%sph%kernel), dims, case%sph%smoothing_ratio)
+  end function rest_gravity
 
   !> The oil; with still water a fixed phase after it; with moving water a second fluid
   !> and the tank's walls. Every phase has the case's B and gamma (see docs/model.md for
@@ -159,7 +173,7 @@ contains
     base = column_base(case)
     top = base + oil_rows * dx
     level = dx * water_rows
-    g = effective_gravity(case)
+    g = rest_gravity(case)
     hydrostatic = case%sph%initial_pressure == 'hydrostatic'
     halved = case%scene%symmetry
     circular = case%scene%geometry == 'axisymmetric'
@@ -213,7 +227,7 @@ contains
         do i = 1, nint((right - left) / dx)
           x = left + (i - 0.5_dp) * dx
           y = base + (j - 0.5_dp) * dx
-          call put(1, x, y, merge(phases%rest_density(1) * g * (top - y), 0.0_dp, hydrostatic))
+          call put(1, x, y, merge(at_rest(1, 0.0_dp, top - y), 0.0_dp, hydrostatic))
         end do
       end do
       if (case%scene%water == 'static') then
@@ -234,10 +248,9 @@ contains
             call put(2, x, y, 0.0_dp)
           else if (x > left .and. x < right) then
             ! Under the column the water carries the oil's weight.
-            call put(2, x, y, phases%rest_density(1) * g * (top - base) &
-                              + phases%rest_density(2) * g * (base - y))
+            call put(2, x, y, at_rest(2, at_rest(1, 0.0_dp, top - base), base - y))
           else
-            call put(2, x, y, phases%rest_density(2) * g * (level - y))
+            call put(2, x, y, at_rest(2, 0.0_dp, level - y))
           end if
         end do
       end do
@@ -272,6 +285,14 @@ contains
         end do
       end do
     end subroutine lay_out
+
+    !> The pressure of phase p at rest, `depth` below a level at `top_pressure` (Pa).
+    real(dp) function at_rest(p, top_pressure, depth)
+      integer, intent(in) :: p
+      real(dp), intent(in) :: top_pressure, depth
+      at_rest = tait_hydrostatic(phases%rest_density(p), phases%eos_b(p), phases%eos_gamma(p), &
+                                 g, top_pressure, depth)
+    end function at_rest
 
     integer function image_slots()
       image_slots = 3 * (water_rows + oil_rows) * ceiling(axis_reach(case) / dx)

@@ -85,6 +85,20 @@ def run_executable(executable: Path, case: Path, cwd: Path) -> subprocess.Comple
                           text=True, timeout=600)
 
 
+def start_and_end(executable: Path, tmp_path: Path, template: str, end: float):
+    """The results of `template` (a case text with {end} and {name}) after its first step
+    and at `end` (s), run by the executable in tmp_path."""
+    import pyslick
+
+    results = []
+    for name, end_time in (("start", 1.0e-4), ("end", end)):
+        case = write_case(tmp_path, template.format(end=end_time, name=name), f"{name}.nml")
+        completed = run_executable(executable, case, tmp_path)
+        assert completed.returncode == 0, completed.stderr
+        results.append(pyslick.load_result(tmp_path / "runs" / name))
+    return results
+
+
 @pytest.fixture()
 def small_case(tmp_path: Path) -> Path:
     return write_case(tmp_path, SMALL_CASE, "small.nml")

@@ -19,14 +19,34 @@ def cubic(r, h):
     return SIGMA_2D / h**2 * w, SIGMA_2D / h**3 * per_r
 
 
+def wendland_c2(r, h):
+    """W and (dW/dr)/r of the 2D Wendland C2 kernel, support 2h."""
+    q = np.minimum(r / h, 2.0)
+    sigma = 7 / (4 * np.pi * h**2)
+    return sigma * (1 - q / 2) ** 4 * (2 * q + 1), sigma * -5 * (1 - q / 2) ** 3 / h**2
+
+
+def lattice_moment(ratio, kernel=cubic):
+    """sum_b (x_b - x_a) dW_ab/dx_a over the nodes of the unit square lattice, h = ratio:
+    the factor by which a pressure gradient summed on the lattice misses the true one."""
+    offsets = np.arange(-int(np.ceil(2 * ratio)), int(np.ceil(2 * ratio)) + 1)
+    gx, gy = (g.ravel().astype(float) for g in np.meshgrid(offsets, offsets))
+    _, per_r = kernel(np.hypot(gx, gy), ratio)
+    keep = (gx != 0) | (gy != 0)
+    return float(np.sum(-gx[keep] ** 2 * per_r[keep]))
+
+
 def rates(cloud, phase, moves, rest_density, viscosity, wall=None, b=0.85e5, gamma=7.0,
           alpha=0.3, beta=0.0, epsilon=0.01, gravity=9.81, cspm=True, laminar=True,
-          floor=0.25, renormalise=False, diffusion=0.0, tension=True):
+          floor=0.25, renormalise=False, diffusion=0.0, tension=True, smoothing_ratio=1.3):
     """(pressure, drho, ax, ay, dh, density) of the moving particles, as slick_probes'
     sph_rates returns them. phase[k] is a row of the per-phase arrays moves,
     rest_density, viscosity; wall[p] marks a fixed phase that acts as a wall (its
-    particles stand in for the fluid beside them) rather than as still water."""
+    particles stand in for the fluid beside them) rather than as still water. The wall's
+    pressure and the diffusion's hydrostatic part take the gradient that holds the fluid
+    at rest on the lattice: gravity over the lattice's moment without the CSPM division."""
     wall = np.zeros_like(moves) if wall is None else wall
+    rest_gravity = gravity if cspm else gravity / lattice_moment(smoothing_ratio)
     x, y, vx, vy, mass, density, h = (np.asarray(v, dtype=float).copy() for v in cloud)
     n = x.size
     moving = moves[phase]
@@ -67,7 +87,7 @@ def rates(cloud, phase, moves, rest_density, viscosity, wall=None, b=0.85e5, gam
         m_b = np.where(walls, density[a] * volume, mass)
         c_b = np.where(walls, sound[a], sound)
         drho = np.where(same | fixed, mass * vdx * f, density[a] * volume * vdx * f)
-        wall_pressure = np.maximum(pressure[a] + density[a] * gravity * dy, 0.0)
+        wall_pressure = np.maximum(pressure[a] + density[a] * rest_gravity * dy, 0.0)
         coefficient = np.select(
             [same, other, fixed, walls],
             [pressure[a] / density[a] ** 2 + pressure / density**2,
@@ -76,7 +96,7 @@ def rates(cloud, phase, moves, rest_density, viscosity, wall=None, b=0.85e5, gam
              (pressure[a] + wall_pressure) / density[a] ** 2])
         if diffusion > 0:
             c = 0.5 * (sound[a] + sound)
-            dynamic = (density - density[a]) - 0.5 * (density[a] + density) * gravity * dy / c**2
+            dynamic = (density - density[a]) - 0.5 * (density[a] + density) * rest_gravity * dy / c**2
             shape = -2 * diffusion * hab * c * f * r**2 / (r**2 + 0.01 * hab**2)
             drho = drho + np.where(same, shape * dynamic * volume, 0.0)
         chi = hab * np.minimum(vdx, 0) / (r**2 + epsilon * hab**2)

@@ -2,13 +2,10 @@
 the axis against analytic fields, its artificial viscosity conserving and dissipating as
 rings must, ring masses, and a still tank staying at rest."""
 
-import json
-
 import numpy as np
 import pytest
 
-from conftest import run_executable, write_case
-import pyslick
+from conftest import start_and_end, write_case
 
 DX = 0.02
 AXIS = 0.5
@@ -181,17 +178,13 @@ def test_ring_masses_and_a_still_tank(executable, tmp_path):
   run_name = '{{name}}'
 /
 """
-    start = write_case(tmp_path, text.format(end=1.0e-4, name="start"), "start.nml")
-    assert run_executable(executable, start, tmp_path).returncode == 0
-    still = write_case(tmp_path, text.format(end=0.5, name="still"), "still.nml")
-    completed = run_executable(executable, still, tmp_path)
-    assert completed.returncode == 0, completed.stderr
-    initial = pyslick.load_result(tmp_path / "runs" / "start").particles
+    start, still = start_and_end(executable, tmp_path, text, 0.5)
+    initial = start.particles
     oil = initial["phase"] == 1
     # Rings of the lattice's 25 columns and 10 rows: pi (25 dx)^2 (10 dx) of oil.
     volume = np.sum(initial["mass"][oil] / initial["density"][oil])
     assert volume == pytest.approx(np.pi * 0.5**2 * 0.2, rel=1e-12)
-    p = pyslick.load_result(tmp_path / "runs" / "still").particles
+    p = still.particles
     moving = (p["phase"] == 1) | (p["phase"] == 2)
     speed = np.hypot(p["vx"], p["vy"])[moving]
     radius = (p["x"] - 0.5)[moving]
@@ -202,8 +195,7 @@ def test_ring_masses_and_a_still_tank(executable, tmp_path):
         before = initial["mass"][initial["phase"] == phase].sum()
         after = p["mass"][p["phase"] == phase].sum()
         assert before > 0 and abs(after - before) <= 1e-12 * before
-    summary = json.loads((tmp_path / "runs" / "still" / "summary.json").read_text())
-    assert summary["status"] == "completed"
+    assert still.status == "completed"
 
 
 def test_a_ring_grown_past_two_cells_is_split_in_two(probes):

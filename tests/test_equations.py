@@ -144,16 +144,14 @@ def test_column_at_rest_stays_at_rest_with_hydrostatic_pressure(executable, tmp_
     assert np.median(speed) < 0.1
     assert speed.max() < 0.6
     assert abs(np.mean(p["vy"])) < 0.1
-    # Pressure grows with depth as rho g z (the top layer sits at the free surface).
-    depth = 0.5 - p["y"]
-    interior = (depth > 0.05) & (p["x"] > 0.05) & (p["x"] < 0.35)
-    slope = np.polyfit(depth[interior], p["pressure"][interior], 1)[0]
-    assert slope == pytest.approx(850.0 * 9.81, rel=0.15)
     # Mass is carried by the particles: the total is still that of the initial lattice,
-    # hydrostatic density times dx^2 on each of the 20 rows of 20 particles.
+    # hydrostatic density times dx^2 on each of the 20 rows of 20 particles. At rest
+    # dP/dd = rho(P) g, and with u = 1 + P/B, rho = rho0 u^(1/7):
+    # u^(6/7) = 1 + (6/7) rho0 g d / B (the CSPM sum is divided by its moments, so no
+    # lattice factor; test_phases checks the pressure itself, with one).
     assert result.oil_particles == 20 * 20
     row_depth = 0.4 - (np.arange(20) + 0.5) * 0.02
-    row_density = 850.0 * (1 + 850.0 * 9.81 * row_depth / 0.85e5) ** (1 / 7)
+    row_density = 850.0 * (1 + 6 / 7 * 850.0 * 9.81 * row_depth / 0.85e5) ** (1 / 6)
     assert p["mass"].sum() == pytest.approx(20 * np.sum(row_density) * 0.02**2, rel=1e-13)
 
 

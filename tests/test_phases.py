@@ -3,8 +3,9 @@
 import json
 
 import numpy as np
+import pytest
 
-from conftest import CASES, run_executable, write_case
+from conftest import CASES, run_executable, start_and_end, write_case
 import pyslick
 
 
@@ -35,3 +36,67 @@ def test_oil_layer_on_water_stays_at_rest(executable, tmp_path):
         assert before > 0 and abs(after - before) <= 1e-12 * before
     summary = json.loads((tmp_path / "runs" / "still_tank" / "summary.json").read_text())
     assert summary["oil_particles"] == 500 and summary["status"] == "completed"
+
+
+DEEP_TANK = """
+! 1.5 m of soft water (B = 2e4 Pa: 8 % denser at the bottom) under a film of oil, with
+! the circular slick's scheme: the symmetric pressure sum and Wendland C2.
+&scene
+  tank_length = 0.4
+  tank_height = 1.8
+  column_width = 0.4
+  column_centre = 0.2
+  column_height = 0.04
+  water = 'moving'
+  water_depth = 1.5
+  particle_spacing = 0.02
+/
+&sph
+  kernel = 'wendland_c2'
+  pressure_gradient = 'symmetric'
+  renormalise_every = 0
+  density_diffusion = 0.1
+  av_alpha = 0.02
+  eos_b = 2.0e4
+  variable_smoothing = .false.
+/
+&time
+  time_step = 1.0e-4
+  end_time = {end}
+/
+&output
+  series_every = 100
+  run_name = '{name}'
+/
+"""
+
+
+def test_deep_water_starts_in_the_balance_of_its_pressure_sum(executable, tmp_path):
+    # The water starts from dP/dd = rho(P) g / M, M the lattice's kernel moment (the
+    # symmetric sum over the lattice is M times the gradient): with u = 1 + P/B and
+    # rho = rho0 u^(1/7), u^(6/7) = u_top^(6/7) + (6/7) rho0 (g / M) d / B, down each
+    # column from its top water particle. Started from rho0 g d instead (7 % less at the
+    # bottom), this tank settled: its water sank 0.4 mm in 0.5 s, rising and falling
+    # at 0.03 m/s on average (a 3 m tank at 0.15 m/s, docs/model.md).
+    from sph_reference import lattice_moment, wendland_c2
+
+    start, end = start_and_end(executable, tmp_path, DEEP_TANK, 0.5)
+    a = start.particles
+    water = (a["phase"] == 2) & (a["x"] > 0.1) & (a["x"] < 0.3)
+    moment = lattice_moment(1.3, wendland_c2)
+    assert moment == pytest.approx(0.9739, abs=1e-4)
+    b, g = 2.0e4, 9.81 / moment
+    top = a["y"][water].max()
+    top_pressure = a["pressure"][water & (a["y"] == top)]
+    assert np.ptp(top_pressure) < 1e-9 * top_pressure[0]
+    depth = top - a["y"][water]
+    u = ((1 + top_pressure[0] / b) ** (6 / 7) + 6 / 7 * 1000.0 * g * depth / b) ** (7 / 6)
+    expected = b * (u - 1)
+    assert np.max(np.abs(a["pressure"][water] - expected)) < 1e-8 * expected.max()
+    # And it stays there: the water's centre of mass and mean vertical velocity.
+    p = end.particles
+    w0, w1 = a["phase"] == 2, p["phase"] == 2
+    centre0 = np.sum(a["mass"][w0] * a["y"][w0]) / a["mass"][w0].sum()
+    centre1 = np.sum(p["mass"][w1] * p["y"][w1]) / p["mass"][w1].sum()
+    assert abs(centre1 - centre0) < 0.05e-3
+    assert abs(np.mean(p["vy"][w1])) < 0.005

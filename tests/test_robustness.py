@@ -266,9 +266,9 @@ def test_time_step_zero_chooses_the_cfl_limit(small_case):
     assert summary["time_step_s"] == summary["stable_time_step_s"] > 0
     # cfl_number h0 / (c + sqrt(2 g H)) with h0 = 1.3 dx and c the sound speed of the
     # deepest particle, at 0.95 m under the top in hydrostatic Tait equilibrium:
-    # c = c0 (rho / rho0)^3 and (rho / rho0)^7 = 1 + rho0 g d / B.
+    # c = c0 (rho / rho0)^3 and (rho / rho0)^6 = 1 + (6/7) rho0 g d / B.
     h0, c0 = 1.3 * 0.1, (7 * 0.85e5 / 850.0) ** 0.5
-    c = c0 * (1 + 850.0 * 9.81 * 0.95 / 0.85e5) ** (3 / 7)
+    c = c0 * (1 + 6 / 7 * 850.0 * 9.81 * 0.95 / 0.85e5) ** (1 / 2)
     assert summary["time_step_s"] == pytest.approx(0.25 * h0 / (c + (2 * 9.81) ** 0.5),
                                                    rel=1e-3)
     assert summary["max_courant"] < 0.3
