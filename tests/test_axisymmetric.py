@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import start_and_end, write_case
+from sph_reference import cubic, lattice_moment
 
 DX = 0.02
 AXIS = 0.5
@@ -57,11 +58,27 @@ def rates(probes, case, x, y, phase, density, mass, h, vx, vy):
     return drho, ax, ay
 
 
+def odd_flux_first_column(a):
+    """d rho/dt / rho of the first column (r = dx/2) for v_r = a r, summed over the
+    lattice and its mirror image with r v_r carried across the axis as the odd function
+    a r |r| (cubic spline, h = 1.3 dx)."""
+    h, r_a = 1.3 * DX, 0.5 * DX
+    offsets = np.arange(-3, 4)
+    rb, dz = (g.ravel() for g in np.meshgrid(np.concatenate([(offsets + 0.5) * DX]), offsets * DX))
+    g = lambda radius: a * radius * np.abs(radius)
+    _, per_r = cubic(np.hypot(r_a - rb, dz), h)
+    keep = (rb != r_a) | (dz != 0)
+    return float(np.sum(DX**2 * (g(r_a) - g(rb[keep])) * (r_a - rb[keep]) * per_r[keep]) / r_a)
+
+
 @pytest.mark.parametrize("field", ["radial expansion", "divergence-free", "vertical"])
 def test_continuity_is_the_divergence_in_cylindrical_coordinates(probes, tmp_path, field):
     # d rho/dt = -rho (d v_r/dr + v_r/r + d v_z/dz): -2 a rho for v = (a r, 0), zero for
-    # (a r, -2 a z) and for a uniform v_z; on every column, the first one at dx/2 from
-    # the axis included (its images stand for the fluid beyond the axis).
+    # (a r, -2 a z) and for a uniform v_z; on every column from the second (dx 3/2 from
+    # the axis; its images stand for the fluid beyond the axis). The first column reads
+    # the radial part through the odd extension of r v_r that the energy's balance
+    # across the axis asks for (the next test): about 1.45 times the true value with
+    # this kernel, as the lattice sum says.
     case = write_case(tmp_path, CIRCULAR.format(alpha=0.0))
     r, z, x, y, phase, density, mass, h = block()
     a = 0.5
@@ -74,10 +91,17 @@ def test_continuity_is_the_divergence_in_cylindrical_coordinates(probes, tmp_pat
     # Away from the block's free edges (two supports), near the axis included.
     inner = (z > 1.1) & (z < 1.5) & (r < 0.3)
     scale = 2 * a * 850.0
-    assert np.all(np.abs(drho[: r.size][inner] - expected) < 0.02 * scale)
     first = inner & (r < DX)
     assert first.sum() == np.sum((z > 1.1) & (z < 1.5) & (r < DX))
-    assert np.all(np.abs(drho[: r.size][first] - expected) < 0.02 * scale)
+    assert np.all(np.abs(drho[: r.size][inner & ~first] - expected) < 0.02 * scale)
+    radial_first = odd_flux_first_column(a) * 850.0
+    # d v_z/dz = -2 a read through the lattice's moment, as on every column.
+    vertical = 2 * a * 850.0 * lattice_moment(1.3)
+    first_expected = {"radial expansion": radial_first,
+                      "divergence-free": radial_first + vertical, "vertical": 0.0}[field]
+    assert np.all(np.abs(drho[: r.size][first] - first_expected) < 1e-9 * scale)
+    if field == "radial expansion":
+        assert 1.3 < radial_first / expected < 1.6
 
 
 def test_continuity_of_rings_is_blind_to_a_uniform_vertical_velocity(probes, tmp_path):
@@ -101,6 +125,36 @@ def test_continuity_of_rings_is_blind_to_a_uniform_vertical_velocity(probes, tmp
     inner = (z > 1.1) & (z < 1.5) & (r < 0.3)
     assert abs(np.median(expanding[:n][inner]) + 850.0) < 0.05 * 850.0
     assert np.max(np.abs(drho[:n])) < 1e-9 * 850.0
+
+
+def test_pressure_and_continuity_of_rings_keep_the_energy_across_the_axis(probes, tmp_path):
+    # The pressure force is the adjoint of the continuity equation: for radial velocities
+    # the rings' kinetic energy gains what their internal energy loses, sum_a m_a (v_a .
+    # a_a + P_a / rho_a^2 d rho_a/dt) = 0 (m_a the ring's mass), beside the axis too: the
+    # images carry r v_r across it as an odd function, as the symmetric pressure sum
+    # requires. An oil layer under water, densities off rest so that the pressures
+    # differ, no gravity and no viscosity, the first three columns moving. (With r v_r
+    # carried as the even function it is, the rate was up to 24 times their work: the
+    # energy the axis's jet grew from, docs/circular.md.)
+    case = write_case(tmp_path, CIRCULAR.format(alpha=0.0))
+    r, z, x, y, phase, density, mass, h = block(columns=12, rows=16)
+    n, slots = r.size, x.size - r.size
+    water = z > 1.0 + 8 * DX
+    phase[:n][water] = 2
+    rng = np.random.default_rng(11)
+    rest = np.where(water, 1000.0, 850.0)
+    density[:n] = rest * (1 + rng.uniform(0.0, 0.02, n))
+    mass[:n] = rest * DX**2 * 2 * np.pi * r
+    near = r < 3 * DX
+    vx = np.concatenate([np.where(near, rng.normal(0, 0.01, n), 0.0), np.zeros(slots)])
+    rho = np.array(density, order="F")
+    p, drho, ax, ay, _, status, message = probes.sph_rates(
+        str(case), phase, 0, x, y, vx, np.zeros(x.size), mass, rho, h)
+    assert status == 0, message
+    kinetic = mass[:n] * vx[:n] * ax[:n]
+    internal = mass[:n] * p[:n] / rho[:n] ** 2 * drho[:n]
+    assert np.sum(np.abs(kinetic)) > 0
+    assert abs(np.sum(kinetic + internal)) < 1e-10 * np.sum(np.abs(kinetic))
 
 
 def test_density_diffusion_is_the_cylindrical_laplacian(probes, tmp_path):
