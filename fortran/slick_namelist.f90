@@ -97,7 +97,8 @@ contains
         pos = pos + 1
       end do
       if (pos > len(clean)) exit
-      if (clean(pos:pos) /= '&') then
+      ! An '&' with no name after it starts no group either.
+      if (clean(pos:pos) /= '&' .or. .not. names_a_group(clean, pos)) then
         status = status_bad_syntax
         message = trim(path)//': text outside any namelist group near "'// &
                   snippet(clean, pos)//'" (groups look like &name ... /)'
@@ -125,6 +126,14 @@ contains
       pos = body_end + 1
     end do
   end subroutine parse_groups
+
+  !> True when the '&' at text(pos:pos) is followed by a group's name.
+  pure logical function names_a_group(text, pos)
+    character(len=*), intent(in) :: text
+    integer, intent(in) :: pos
+    names_a_group = .false.
+    if (pos < len(text)) names_a_group = index(name_chars, text(pos + 1:pos + 1)) > 0
+  end function names_a_group
 
   subroutine split_items(path, group, body, items, status, message)
     character(len=*), intent(in) :: path, group, body

@@ -25,6 +25,8 @@ BAD_CASES = [
      ["&sph", '"laminar_viscosity"', "logical"]),
     ("unclosed_group", "&time time_step = 1e-4", 4, ["&time", 'no closing "/"']),
     ("stray_text", "time_step = 1e-4", 4, ["outside any namelist group"]),
+    ("unnamed_group", "&sph av_alpha = 0.1 / &: x = 1 /", 4,
+     ["outside any namelist group", '"&:']),
     ("restitution_above_one", "&boundary restitution = 1.5 /", 5,
      ["&boundary", "restitution", "0 <= restitution <= 1", "1.5"]),
     ("negative_restitution", "&boundary restitution = -0.1 /", 5, ["restitution"]),
