@@ -60,11 +60,11 @@ def rates(probes, case, x, y, phase, density, mass, h, vx, vy):
 
 def odd_flux_first_column(a):
     """d rho/dt / rho of the first column (r = dx/2) for v_r = a r, summed over the
-    lattice and its mirror image with r v_r carried across the axis as the odd function
-    a r |r| (cubic spline, h = 1.3 dx)."""
+    lattice continued across the axis (its images) with r v_r carried there as the odd
+    function a r |r| (cubic spline, h = 1.3 dx)."""
     h, r_a = 1.3 * DX, 0.5 * DX
     offsets = np.arange(-3, 4)
-    rb, dz = (g.ravel() for g in np.meshgrid(np.concatenate([(offsets + 0.5) * DX]), offsets * DX))
+    rb, dz = (g.ravel() for g in np.meshgrid((offsets + 0.5) * DX, offsets * DX))
     g = lambda radius: a * radius * np.abs(radius)
     _, per_r = cubic(np.hypot(r_a - rb, dz), h)
     keep = (rb != r_a) | (dz != 0)
