@@ -110,6 +110,7 @@ contains
     end do
     call scalar_field('density', particles%density(place))
     call scalar_field('pressure', particles%pressure(place))
+    call scalar_field('mass', particles%mass(place))
     if (ios == 0) write (unit, '(a/a)', iostat=ios, iomsg=io_message) &
       'SCALARS phase int 1', 'LOOKUP_TABLE default'
     do k = 1, n

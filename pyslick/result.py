@@ -126,7 +126,9 @@ _VTK_NUMBER = re.compile(r"[-+]?\d+\.\d+E[-+]\d+")
 
 def read_snapshot(path: str | os.PathLike[str]) -> tuple[float, np.ndarray, dict[str, np.ndarray]]:
     """(time in s, positions (n, 3) in m, fields by name) of one of a run's VTK snapshots
-    (snapshot_<step>.vtk: velocity in m/s, density in kg/m3, pressure in Pa, phase)."""
+    (snapshot_<step>.vtk: velocity in m/s, density in kg/m3, pressure in Pa, mass in kg
+    (per m of the section's depth in a planar scene, the ring's in the circular one),
+    phase)."""
     lines = Path(path).read_text().splitlines()
     time = float(re.search(r"t =\s*(\S+)", lines[1]).group(1))
     count = int(lines[4].split()[1])
