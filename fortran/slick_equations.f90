@@ -17,7 +17,8 @@ module slick_equations
   use slick_kernels, only: kernel_value, kernel_on_pairs
   use slick_model, only: sph_model
   use slick_phases, only: phase_table, interaction_count, interaction_same_fluid, &
-                          interaction_axis, partner_receives, phase_acting_as
+                          interaction_other_fluid, interaction_axis, partner_receives, &
+                          phase_acting_as
   use slick_particles, only: particle_set
   use slick_neighbours, only: pair_list
   use slick_pair_loops, only: pair_loop_id, run_pair_loop, shepard_sums
@@ -64,7 +65,7 @@ contains
     integer :: kind, n
     do kind = 1, interaction_count
       rates%loop(kind) = pair_loop_id(kind, model%laminar_viscosity, model%cspm_gradient, &
-                                      model%density_diffusion > 0.0_wp, model%axisymmetric)
+                                      diffusion_of(kind) > 0.0_wp, model%axisymmetric)
     end do
     n = particles%moving
     allocate (rates%density(n), rates%acceleration(n, dims), rates%smoothing_length(n), &
@@ -74,6 +75,23 @@ contains
               rates%viscosity(n))
     if (model%axisymmetric) allocate (rates%meridian_mass(n))
     rates%fixed_ready = .false.
+
+  contains
+
+    !> The delta of the diffusion term an interaction has (slick_pair_loops), 0 for one
+    !> that has none.
+    pure real(wp) function diffusion_of(kind)
+      integer, intent(in) :: kind
+      select case (kind)
+      case (interaction_same_fluid)
+        diffusion_of = model%density_diffusion
+      case (interaction_other_fluid, interaction_axis)
+        diffusion_of = model%interface_diffusion
+      case default
+        diffusion_of = 0.0_wp
+      end select
+    end function diffusion_of
+
   end subroutine start_scheme
 
   !> Separation, mean smoothing length h_ab = (h_a + h_b)/2, W and (dW/dr)/r of every

@@ -13,6 +13,7 @@ module slick_model
     real(wp) :: av_epsilon = 0.01_wp          !< Eq. 6 denominator |x|^2 + epsilon h^2
     real(wp) :: moment_floor = 0.25_wp        !< smallest CSPM moment divided by
     real(wp) :: density_diffusion = 0.0_wp    !< delta of the density diffusion, 0 = none
+    real(wp) :: interface_diffusion = 0.0_wp  !< delta of the pressure diffusion across fluids
     real(dp) :: gravity = 9.81_dp             !< m/s2, acting in -y
     !> m/s2, the pressure gradient per unit density of the fluid at rest under the model's
     !> pressure sum: gravity over the lattice's kernel moment (slick_scene::rest_gravity)

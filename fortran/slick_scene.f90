@@ -30,6 +30,7 @@ contains
     model%rest_gravity = rest_gravity(case)
     model%moment_floor = real(case%sph%cspm_moment_floor, wp)
     model%density_diffusion = real(case%sph%density_diffusion, wp)
+    model%interface_diffusion = real(case%sph%interface_diffusion, wp)
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))

@@ -182,6 +182,42 @@ def test_density_diffusion_is_the_cylindrical_laplacian(probes, tmp_path):
     assert np.all(np.abs(ratio - 2.0) < 0.1), ratio.min()
 
 
+def test_interface_diffusion_moves_pressure_between_the_fluids_and_across_the_axis(
+        probes, tmp_path):
+    # At rest and without gravity the rates are the interface diffusion's alone (no
+    # density diffusion within a fluid here): it moves each particle's density by the
+    # pressure difference over c^2 with its partners of the other fluid and with the
+    # axis's images, and the volume it moves, each ring's volume times c^2 d rho/dt,
+    # sums to zero (the images' share reaches the particles they mirror). An oil layer
+    # under water at its rest density has no pressure difference to move: the density's
+    # jump at the interface drives nothing.
+    case = write_case(tmp_path, CIRCULAR.format(alpha=0.0).replace(
+        "laminar_viscosity = .false.", "laminar_viscosity = .false., interface_diffusion = 0.1"))
+    r, z, x, y, phase, density, mass, h = block(columns=12, rows=16)
+    n, slots = r.size, x.size - r.size
+    water = z > 1.0 + 8 * DX
+    phase[:n][water] = 2
+    rest = np.where(water, 1000.0, 850.0)
+    mass[:n] = rest * DX**2 * 2 * np.pi * r
+    still = np.zeros(x.size)
+    at_rest = density.copy()
+    at_rest[:n] = rest
+    drho, _, _ = rates(probes, case, x, y, phase, at_rest, mass, h, still, still)
+    assert np.all(drho[:n] == 0.0)
+    rng = np.random.default_rng(5)
+    rho = density.copy()
+    rho[:n] = rest * (1 + rng.uniform(0.0, 0.02, n))
+    drho, _, _ = rates(probes, case, x, y, phase, rho, mass, h, still, still)
+    c2 = 7.0 * 0.85e5 / rest * (rho[:n] / rest) ** 6      # the Tait sound speed, squared
+    moved = mass[:n] / rho[:n] * c2 * drho[:n]
+    assert abs(np.sum(moved)) < 1e-10 * np.sum(np.abs(moved))
+    # Within a support of the interface or of the axis, and nowhere else.
+    reach = 2 * 1.3 * DX
+    touched = (np.abs(z - (1.0 + 8 * DX)) < reach) | (r < reach)
+    assert np.all(drho[:n][~touched] == 0.0)
+    assert np.count_nonzero(drho[:n][touched]) > 0.9 * np.count_nonzero(touched)
+
+
 def test_artificial_viscosity_of_rings_conserves_momentum_and_dissipates(probes, tmp_path):
     # Away from the axis (no images), at rest density and without gravity the rates are
     # Eq. 6's alone: on rings of mass 2 pi r m the forces of a pair are equal and

@@ -30,6 +30,8 @@ BAD_CASES = [
     ("restitution_above_one", "&boundary restitution = 1.5 /", 5,
      ["&boundary", "restitution", "0 <= restitution <= 1", "1.5"]),
     ("negative_restitution", "&boundary restitution = -0.1 /", 5, ["restitution"]),
+    ("interface_diffusion_above_one", "&sph interface_diffusion = 2.0 /", 5,
+     ["&sph", "interface_diffusion", "0 <= interface_diffusion <= 1", "2.0"]),
     ("zero_spacing", "&scene particle_spacing = 0.0 /", 5,
      ["&scene", "particle_spacing", "> 0"]),
     ("column_outside_tank", "&scene column_centre = 19.8 /", 5,
