@@ -87,7 +87,7 @@ incdir_f2py = run_command(py,
   check: true).stdout().strip()
 
 # Two extensions, each from one thin module: _slick (the package's API) and _probes (the
-# solver's parts, for the tests).
+# solver's parts, for the tests and the validation's measures).
 foreach extension : [['_slick', 'fortran/slick_api.f90'], ['_probes', 'fortran/slick_probes.f90']]
   wrappers = custom_target(extension[0] + '_wrappers',
     input: extension[1],

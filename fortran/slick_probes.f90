@@ -1,7 +1,8 @@
 !> Test probes, the only module f2py reads for pyslick._probes: the solver's parts one at
 !> a time (kernels, neighbour search, collisions, the SPH rates) on arrays given from
-!> Python, so that tests can hold them against brute force and analytic values. Arrays
-!> cross in double precision and are converted to the build's kinds here.
+!> Python, so that tests can hold them against brute force and analytic values, and the
+!> validation's measures can use the solver's own kernel. Arrays cross in double
+!> precision and are converted to the build's kinds here.
 module slick_probes
   use, intrinsic :: iso_c_binding, only: c_double, c_int
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
@@ -9,7 +10,7 @@ module slick_probes
   use slick_status, only: status_ok, status_bad_value
   use slick_case, only: case_config, read_case
   use slick_kernels, only: kernel_value, kernel_derivative, kernel_on_pairs, &
-                           kernel_support_factor
+                           kernel_support_factor, kernel_id
   use slick_phases, only: phase_table, add_phase, interaction_count, max_phases, &
                           phase_acting_as, interaction_axis, moving_phase_count
   use slick_neighbours, only: pair_list, find_pairs
@@ -35,6 +36,14 @@ contains
     w = kernel_value(int(kind), int(dimensions), real(r, dp), real(h, dp))
     dwdr = kernel_derivative(int(kind), int(dimensions), real(r, dp), real(h, dp))
   end subroutine kernel_values
+
+  !> The number kernel_values and kernel_pairs take for the kernel a case names
+  !> (`&sph kernel`); 0 for a name the solver does not know.
+  subroutine kernel_number(name, kind)
+    character(len=*), intent(in) :: name
+    integer(c_int), intent(out) :: kind
+    kind = kernel_id(name)
+  end subroutine kernel_number
 
   !> W and (dW/dr)/r by the solver's own branch-free loop (kernel_on_pairs), in the
   !> build's precision, for pairs at distance r with mean smoothing length h.

@@ -187,15 +187,51 @@ class AxisRow:
     density_axis: float         #: rms relative density deviation from the depth's median
     density_bulk: float
     oil_depth_axis: float       #: m, the deepest oil on the axis below the water level
+    #: The kernel sums (kernel_sums) of the submerged oil on the axis, median and 90 %
+    #: quantile, and the 90 % quantile of the water's there (nan: none there, or a
+    #: snapshot without the particles' masses).
+    sum_oil: float = math.nan
+    sum_oil_high: float = math.nan
+    sum_water_high: float = math.nan
+
+
+def kernel_sums(radius: np.ndarray, height: np.ndarray, area: np.ndarray, h: float,
+                kernel: str, chosen: np.ndarray) -> np.ndarray:
+    """S_a = sum_b A_b W(|x_a - x_b|, h) in the meridian plane for the particles `chosen`
+    (indices), b every particle (radius, height in m; A its area there, m / (2 pi r rho),
+    m2) and the mirror image of every one within a support of the axis, a itself
+    included; the solver's kernel. About 1 where the particles' densities agree with
+    their spacing (1.01 on the starting lattice with Wendland C2 at h = 1.3 dx); a
+    particle whose density drifted low, its area too large for the room it has, raises
+    its own and its neighbours' sums. Only for particles more than a support from the
+    free surface and the walls, which the sum does not see."""
+    from scipy.spatial import cKDTree
+    from ._probes import slick_probes
+
+    kind = int(slick_probes.kernel_number(kernel))
+    near = radius < 2 * h
+    points = np.vstack([np.column_stack([radius, height]),
+                        np.column_stack([-radius[near], height[near]])])
+    areas = np.concatenate([area, area[near]])
+    tree = cKDTree(points)
+    out = np.empty(len(chosen))
+    for k, a in enumerate(chosen):
+        neighbours = np.array(tree.query_ball_point(points[a], 2 * h))
+        distance = np.hypot(*(points[neighbours] - points[a]).T)
+        w, _ = slick_probes.kernel_pairs(kind, 2, distance, np.full(len(neighbours), h))
+        out[k] = np.sum(areas[neighbours] * w)
+    return out
 
 
 def axis_rows(result: Result) -> list[AxisRow]:
     """The axis against the bulk at every snapshot: rms speed, rms density deviation (of
     each particle from the median density of its phase's bulk particles in its 0.1 m band
-    of depth), and how deep oil reaches on the axis (a jet down the axis carries it
-    there)."""
+    of depth), how deep oil reaches on the axis (a jet down the axis carries it there),
+    and whether the densities on the axis still agree with the particles' spacing (the
+    kernel sums of its submerged particles)."""
     values = result.summary["case_values"]
     axis, level = values["column_centre"], values["water_depth"]
+    h = values["smoothing_ratio"] * values["particle_spacing"]
     out = []
     for path in sorted(result.directory.glob("snapshot_*.vtk")):
         time, points, fields = _snapshot(path)
@@ -214,9 +250,21 @@ def axis_rows(result: Result) -> list[AxisRow]:
                 here = (on_axis | bulk) & (phase == one) & (band == depth)
                 deviation[here] = fields["density"][here] / reference - 1
         oil = on_axis & (phase == 1)
-        out.append(AxisRow(time / t_f(result), _rms(speed[on_axis]), _rms(speed[bulk]),
-                           _rms(deviation[on_axis]), _rms(deviation[bulk]),
-                           float(level - points[oil, 1].min()) if np.any(oil) else 0.0))
+        row = AxisRow(time / t_f(result), _rms(speed[on_axis]), _rms(speed[bulk]),
+                      _rms(deviation[on_axis]), _rms(deviation[bulk]),
+                      float(level - points[oil, 1].min()) if np.any(oil) else 0.0)
+        submerged = on_axis & (points[:, 1] < level - 2 * h) & (points[:, 1] > 2 * h)
+        if "mass" in fields and np.any(submerged):
+            area = fields["mass"] / (2 * math.pi * radius * fields["density"])
+            sums = kernel_sums(radius, points[:, 1], area, h, values["kernel"],
+                               np.flatnonzero(submerged))
+            of_oil, of_water = sums[phase[submerged] == 1], sums[phase[submerged] == 2]
+            if of_oil.size:
+                row.sum_oil = float(np.median(of_oil))
+                row.sum_oil_high = float(np.quantile(of_oil, 0.9))
+            if of_water.size:
+                row.sum_water_high = float(np.quantile(of_water, 0.9))
+        out.append(row)
     return out
 
 
@@ -513,18 +561,23 @@ def _axis(results: dict[str, Result]) -> list[str]:
              f"The moving particles on the axis (r < {AXIS_BAND[1]:g} m) against those of "
              f"the bulk ({BULK_BAND[0]:g} m < r < {BULK_BAND[1]:g} m) at each snapshot: rms "
              "speed, rms deviation of the density from the median of the bulk's particles of "
-             "the same phase at the same depth (within 0.1 m), and the depth below the water "
+             "the same phase at the same depth (within 0.1 m), the depth below the water "
              "level of the deepest oil on the axis (the slick's own thickness there is under "
-             "0.3 m after 2 t_f: oil deeper than that has been carried down).", "",
-             "| run | t / t_f | speed, axis (m/s) | speed, bulk (m/s) | density, axis | density, bulk | deepest oil on the axis (m) |",
-             "|---|---|---|---|---|---|---|"]
+             "0.3 m after 2 t_f: oil deeper than that has been carried down), and the kernel "
+             "sums S = sum_b A_b W_ab of the submerged particles on the axis (A the area "
+             "in the meridian plane, m / (2 pi r rho)): 1.01 on the starting lattice, "
+             "larger where densities drifted below what the particles' spacing gives them "
+             "(oil: median and 90 % quantile; water: 90 % quantile).", "",
+             "| run | t / t_f | speed, axis (m/s) | speed, bulk (m/s) | density, axis | density, bulk | deepest oil on the axis (m) | S of the oil | S of the oil, 90 % | S of the water, 90 % |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name in RESOLUTION:
         if name not in results:
             continue
         for row in axis_rows(results[name]):
             lines.append(f"| {name} | {row.time:.2f} | {row.speed_axis:.3f} | {row.speed_bulk:.3f} | "
                          f"{100 * row.density_axis:.2f} % | {100 * row.density_bulk:.2f} % | "
-                         f"{row.oil_depth_axis:.2f} |")
+                         f"{row.oil_depth_axis:.2f} | {_cell(row.sum_oil, 2)} | "
+                         f"{_cell(row.sum_oil_high, 2)} | {_cell(row.sum_water_high, 2)} |")
     return lines + [""]
 
 
