@@ -211,9 +211,10 @@ def test_interface_diffusion_moves_pressure_between_the_fluids_and_across_the_ax
     c2 = 7.0 * 0.85e5 / rest * (rho[:n] / rest) ** 6      # the Tait sound speed, squared
     moved = mass[:n] / rho[:n] * c2 * drho[:n]
     assert abs(np.sum(moved)) < 1e-10 * np.sum(np.abs(moved))
-    # Within a support of the interface or of the axis, and nowhere else.
-    reach = 2 * 1.3 * DX
-    touched = (np.abs(z - (1.0 + 8 * DX)) < reach) | (r < reach)
+    # On the rows that have a particle of the other fluid within a support (two each
+    # side of the interface) and the columns that have images within one (the first
+    # two), and nowhere else.
+    touched = (np.abs(z - (1.0 + 8 * DX)) < 2 * DX) | (r < 2 * DX)
     assert np.all(drho[:n][~touched] == 0.0)
     assert np.count_nonzero(drho[:n][touched]) > 0.9 * np.count_nonzero(touched)
 

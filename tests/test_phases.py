@@ -9,11 +9,17 @@ from conftest import CASES, run_executable, start_and_end, write_case
 import pyslick
 
 
-def test_oil_layer_on_water_stays_at_rest(executable, tmp_path):
-    start = write_case(tmp_path, (CASES / "still_tank.nml").read_text().replace(
-        "end_time = 2.0", "end_time = 1.0e-4").replace("&output", "&output run_name = 'start'"))
+@pytest.mark.parametrize("interface", [0.0, 0.1])
+def test_oil_layer_on_water_stays_at_rest(executable, tmp_path, interface):
+    # With the interface diffusion too: across the interface it diffuses the pressure
+    # less its hydrostatic part, which a tank at rest does not have.
+    text = (CASES / "still_tank.nml").read_text().replace(
+        "density_diffusion = 0.1", f"density_diffusion = 0.1, interface_diffusion = {interface}")
+    assert f"interface_diffusion = {interface}" in text
+    start = write_case(tmp_path, text.replace("end_time = 2.0", "end_time = 1.0e-4").replace(
+        "&output", "&output run_name = 'start'"))
     assert run_executable(executable, start, tmp_path).returncode == 0
-    completed = run_executable(executable, CASES / "still_tank.nml", tmp_path)
+    completed = run_executable(executable, write_case(tmp_path, text, "still_tank.nml"), tmp_path)
     assert completed.returncode == 0, completed.stderr
     result = pyslick.load_result(tmp_path / "runs" / "still_tank")
     assert result.time[-1] == 2.0
