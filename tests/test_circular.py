@@ -186,3 +186,29 @@ def test_studies_reuse_the_runs_that_ended(tmp_path, monkeypatch):
     assert circular.reached(first["small"]) == pytest.approx(0.5, rel=1e-3)
     again = circular.run_studies(tmp_path / "runs", threads=1)
     assert again["small"].wall_time == first["small"].wall_time
+
+
+def test_kernel_sums_against_the_lattice_sum():
+    # On a square lattice of spacing dx beside the axis (radii (i + 1/2) dx), every area
+    # dx^2: each sum is the lattice's own, sum over its points of dx^2 W (the images
+    # continue the lattice across the axis, so the first column's is the same); a
+    # first-column particle given twice the area adds dx^2 to its own sum twice, itself
+    # and its image dx away: dx^2 (W(0) + W(dx)).
+    from sph_reference import wendland_c2
+
+    dx, h = 0.02, 0.026
+    gx, gy = np.meshgrid((np.arange(12) + 0.5) * dx, np.arange(20) * dx)
+    radius, height = gx.ravel(), gy.ravel()
+    area = np.full(radius.size, dx**2)
+    chosen = np.flatnonzero((radius < 5 * dx) & (height > 5 * dx) & (height < 14 * dx))
+    offsets = np.arange(-4, 5) * dx
+    w, _ = wendland_c2(np.hypot(*np.meshgrid(offsets, offsets)).ravel(), h)
+    lattice = dx**2 * np.sum(w)
+    assert lattice == pytest.approx(1.0, abs=0.02)
+    sums = circular.kernel_sums(radius, height, area, h, "wendland_c2", chosen)
+    assert np.allclose(sums, lattice, rtol=1e-12)
+    first = chosen[radius[chosen] < dx][0]
+    area[first] *= 2
+    again = circular.kernel_sums(radius, height, area, h, "wendland_c2", np.array([first]))
+    own, _ = wendland_c2(np.array([0.0, dx]), h)
+    assert again[0] == pytest.approx(lattice + dx**2 * np.sum(own), rel=1e-12)
