@@ -106,3 +106,46 @@ def test_deep_water_starts_in_the_balance_of_its_pressure_sum(executable, tmp_pa
     centre1 = np.sum(p["mass"][w1] * p["y"][w1]) / p["mass"][w1].sum()
     assert abs(centre1 - centre0) < 0.05e-3
     assert abs(np.mean(p["vy"][w1])) < 0.005
+
+
+BLOB_CASE = """
+&scene water = 'moving', tank_length = 2.0, column_centre = 1.0, water_depth = 1.5,
+  tank_height = 2.0, particle_spacing = 0.02 /
+&sph kernel = 'wendland_c2', pressure_gradient = 'symmetric', renormalise_every = 0,
+  negative_pressure = 'zero', laminar_viscosity = .false., av_alpha = 0.0, eos_b = 2.0e4,
+  variable_smoothing = .false. /
+&time end_time = 1.0 /
+"""
+
+
+@pytest.mark.parametrize("side", [1, 2, 4])
+def test_oil_in_water_at_rest_is_buoyed_up(probes, tmp_path, side):
+    # A square of oil particles deep in water at rest, both at the pressure of the water
+    # column (the balance the scheme holds, dP/dd = rho(P) g / M), each particle's mass
+    # its density times dx^2: the two-fluid forms give the oil (rho_w / rho_o - 1) g
+    # upwards and leave the water around it at rest.
+    from sph_reference import lattice_moment, wendland_c2
+
+    case = write_case(tmp_path, BLOB_CASE)
+    dx, b, g, gamma = 0.02, 2.0e4, 9.81, 7.0
+    gx, gy = np.meshgrid((np.arange(40) + 0.5) * dx, (np.arange(60) + 0.5) * dx)
+    x, y = gx.ravel(), gy.ravel()
+    centre = (20 + 0.5 * (side % 2)) * dx, (30 + 0.5 * (side % 2)) * dx
+    oil = ((np.abs(x - centre[0]) < side * dx / 2 + 1e-9)
+           & (np.abs(y - centre[1]) < side * dx / 2 + 1e-9))
+    assert oil.sum() == side**2
+    rest = np.where(oil, 850.0, 1000.0)
+    depth = 60 * dx - y
+    u = (1 + (1 - 1 / gamma) * 1000.0 * g / lattice_moment(1.3, wendland_c2) * depth / b) \
+        ** (1 / (1 - 1 / gamma))
+    rho = rest * u ** (1 / gamma)
+    order = np.argsort(np.where(oil, 1, 2), kind="stable")
+    x, y, rho, oil = x[order], y[order], rho[order], oil[order]
+    phase = np.where(oil, 1, 2).astype(np.int32)
+    out = probes.sph_rates(str(case), phase, 0, x, y, 0 * x, 0 * y, rho * dx**2,
+                           np.array(rho, order="F"), np.full(x.size, 1.3 * dx))
+    assert out[5] == 0, out[6]
+    ay = out[3]
+    assert np.allclose(ay[oil], (1000.0 / 850.0 - 1) * g, rtol=5e-3)
+    around = ~oil & (np.abs(x - centre[0]) < 0.2) & (np.abs(y - centre[1]) < 0.2)
+    assert np.max(np.abs(ay[around])) < 0.02 * g
