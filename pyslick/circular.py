@@ -213,14 +213,14 @@ def kernel_sums(radius: np.ndarray, height: np.ndarray, area: np.ndarray, h: flo
     points = np.vstack([np.column_stack([radius, height]),
                         np.column_stack([-radius[near], height[near]])])
     areas = np.concatenate([area, area[near]])
-    tree = cKDTree(points)
-    out = np.empty(len(chosen))
-    for k, a in enumerate(chosen):
-        neighbours = np.array(tree.query_ball_point(points[a], 2 * h))
-        distance = np.hypot(*(points[neighbours] - points[a]).T)
-        w, _ = slick_probes.kernel_pairs(kind, 2, distance, np.full(len(neighbours), h))
-        out[k] = np.sum(areas[neighbours] * w)
-    return out
+    if len(chosen) == 0:
+        return np.empty(0)
+    lists = cKDTree(points).query_ball_point(points[chosen], 2 * h)
+    owner = np.repeat(np.arange(len(chosen)), [len(one) for one in lists])
+    neighbour = np.concatenate([np.asarray(one, dtype=int) for one in lists])
+    distance = np.hypot(*(points[neighbour] - points[np.asarray(chosen)[owner]]).T)
+    w, _ = slick_probes.kernel_pairs(kind, 2, distance, np.full(len(distance), h))
+    return np.bincount(owner, weights=areas[neighbour] * w, minlength=len(chosen))
 
 
 def axis_rows(result: Result) -> list[AxisRow]:
