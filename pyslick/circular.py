@@ -4,8 +4,8 @@ the studies of cases/circular.nml and writes their section of docs/validation.md
 The circular slick is the paper's cylinder spreading as a circle, an axisymmetric flow
 run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law is
 Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
-studies: the resolution (dx 0.04, 0.02 and 0.01 m to 8 t_f, the last a run of about three
-hours here that runs only with --long), another density ratio and another volume, a
+studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, the last a run of
+about an hour and a half here that runs only with --long), another density ratio and another volume, a
 tank twice as wide and B four times as stiff. Every figure the section gives is computed
 here from the stored runs: the exponents and k1 of the extent and D, the front's Froude
 number and the similarity solution's k1 and shape at it, the shallow-water model of the
@@ -47,7 +47,8 @@ BULK_BAND = (0.3, 0.6)
 RUNS = [
     Run("circular-dx0.04", {"particle_spacing": 0.04}),
     Run("circular-dx0.02", {"particle_spacing": 0.02}),
-    Run("circular-dx0.01", {"particle_spacing": 0.01}, long=True),
+    # To 5 t_f, the time of the convergence target: about 1.5 h on two cores (8 t_f: 4 h).
+    Run("circular-dx0.01", {"particle_spacing": 0.01}, end_factor=5.0, long=True),
     Run("circular-oil900-dx0.04", {"particle_spacing": 0.04, "oil_density": 900.0}),
     Run("circular-column0.5", {"particle_spacing": 0.02, "column_width": 0.5,
                                "column_height": 0.5, "water_depth": 1.5, "tank_length": 3.5}),
@@ -327,7 +328,7 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
         "# The circular slick against physics",
         "",
         "Written by `python -m pyslick validate --study circular` from the runs it keeps in "
-        "`runs/validation/` (`--long` adds the dx = 0.01 m run). The circular slick is "
+        "`runs/validation/` (`--long` adds the dx = 0.01 m run, to 5 t_f). The circular slick is "
         "`cases/circular.nml`: the paper's cylinder (1 m across, 1 m high, 850 kg/m3) "
         "floating in moving water 3 m deep, released at t = 0, spreading over a round tank "
         "6 m in radius, run in its meridian plane as rings about the axis (docs/model.md, "
