@@ -40,6 +40,9 @@ TABLE_TIMES = (0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0)
 #: The axis and the bulk it is compared with: radii (m) of the moving particles in each.
 AXIS_BAND = (0.0, 0.12)
 BULK_BAND = (0.3, 0.6)
+#: Depths (m below the water level) where the axis's water flow is read: the top metre,
+#: which the column's collapse and the refilling of its hollow move.
+FLOW_DEPTHS = (0.2, 1.0)
 
 #: The runs: the resolution study of the paper's spill, then another density ratio and
 #: another volume (the 0.5 m column at dx = 0.02 m has as many particles per column
@@ -194,6 +197,13 @@ class AxisRow:
     sum_oil: float = math.nan
     sum_oil_high: float = math.nan
     sum_water_high: float = math.nan
+    #: m/s, the mean vertical velocity of the water at FLOW_DEPTHS on the axis and in the
+    #: bulk (a flow down the axis: negative on it), and Pa, the median of its pressure less
+    #: the bulk water's median at the same depth (within 0.1 m): a ring of the axis whose
+    #: density drifted shows as a pressure away from its neighbours'.
+    vz_water_axis: float = math.nan
+    vz_water_bulk: float = math.nan
+    pressure_water_axis: float = math.nan
 
 
 def kernel_sums(radius: np.ndarray, height: np.ndarray, area: np.ndarray, h: float,
@@ -244,16 +254,24 @@ def axis_rows(result: Result) -> list[AxisRow]:
         speed = np.hypot(*fields["velocity"][:, :2].T)
         band = np.floor(points[:, 1] / 0.1).astype(int)
         deviation = np.full(len(radius), np.nan)
+        excess = np.full(len(radius), np.nan)
         for one in (1, 2):
             of_bulk = bulk & (phase == one)
             for depth in np.unique(band[of_bulk]):
-                reference = np.median(fields["density"][of_bulk & (band == depth)])
+                layer = of_bulk & (band == depth)
                 here = (on_axis | bulk) & (phase == one) & (band == depth)
-                deviation[here] = fields["density"][here] / reference - 1
+                deviation[here] = fields["density"][here] / np.median(fields["density"][layer]) - 1
+                excess[here] = fields["pressure"][here] - np.median(fields["pressure"][layer])
         oil = on_axis & (phase == 1)
         row = AxisRow(time / t_f(result), _rms(speed[on_axis]), _rms(speed[bulk]),
                       _rms(deviation[on_axis]), _rms(deviation[bulk]),
                       float(level - points[oil, 1].min()) if np.any(oil) else 0.0)
+        depth = level - points[:, 1]
+        flowing = (phase == 2) & (depth > FLOW_DEPTHS[0]) & (depth < FLOW_DEPTHS[1])
+        if np.any(flowing & on_axis) and np.any(flowing & bulk):
+            row.vz_water_axis = float(np.mean(fields["velocity"][flowing & on_axis, 1]))
+            row.vz_water_bulk = float(np.mean(fields["velocity"][flowing & bulk, 1]))
+            row.pressure_water_axis = float(np.nanmedian(excess[flowing & on_axis]))
         submerged = on_axis & (points[:, 1] < level - 2 * h) & (points[:, 1] > 2 * h)
         if "mass" in fields and np.any(submerged):
             area = fields["mass"] / (2 * math.pi * radius * fields["density"])
@@ -568,9 +586,12 @@ def _axis(results: dict[str, Result]) -> list[str]:
              "sums S = sum_b A_b W_ab of the submerged particles on the axis (A the area "
              "in the meridian plane, m / (2 pi r rho)): 1.01 on the starting lattice, "
              "larger where densities drifted below what the particles' spacing gives them "
-             "(oil: median and 90 % quantile; water: 90 % quantile).", "",
-             "| run | t / t_f | speed, axis (m/s) | speed, bulk (m/s) | density, axis | density, bulk | deepest oil on the axis (m) | S of the oil | S of the oil, 90 % | S of the water, 90 % |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "(oil: median and 90 % quantile; water: 90 % quantile); and the water "
+             f"{FLOW_DEPTHS[0]:g}-{FLOW_DEPTHS[1]:g} m below the water level, where the "
+             "column's hollow refills: its mean vertical velocity on the axis and in the "
+             "bulk, and its pressure on the axis less the bulk's at the same depth (median).", "",
+             "| run | t / t_f | speed, axis (m/s) | speed, bulk (m/s) | density, axis | density, bulk | deepest oil on the axis (m) | S of the oil | S of the oil, 90 % | S of the water, 90 % | water's v_z, axis (m/s) | water's v_z, bulk (m/s) | water's P, axis less bulk (Pa) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in RESOLUTION:
         if name not in results:
             continue
@@ -578,7 +599,9 @@ def _axis(results: dict[str, Result]) -> list[str]:
             lines.append(f"| {name} | {row.time:.2f} | {row.speed_axis:.3f} | {row.speed_bulk:.3f} | "
                          f"{100 * row.density_axis:.2f} % | {100 * row.density_bulk:.2f} % | "
                          f"{row.oil_depth_axis:.2f} | {_cell(row.sum_oil, 2)} | "
-                         f"{_cell(row.sum_oil_high, 2)} | {_cell(row.sum_water_high, 2)} |")
+                         f"{_cell(row.sum_oil_high, 2)} | {_cell(row.sum_water_high, 2)} | "
+                         f"{_cell(row.vz_water_axis)} | {_cell(row.vz_water_bulk)} | "
+                         f"{_cell(row.pressure_water_axis, 0)} |")
     return lines + [""]
 
 

@@ -143,6 +143,33 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
         "not reach it; circular-dx0.04 not run)." in text
 
 
+def test_the_axis_flow_read_off_a_known_state(tmp_path, monkeypatch):
+    # Water on a lattice of 0.05 m under a level of 1.5 m, hydrostatic, the two columns on
+    # the axis moving down at 0.1 m/s with 250 Pa more than their depth's, the rest up at
+    # 0.02 m/s: the axis's row reads those back (each 0.1 m band holds two rows, so the
+    # bulk's median is their mean and the axis's excesses 250 -+ 245 Pa have median 250).
+    case = write_case(tmp_path, SMALL, "circular.nml")
+    result = pyslick.run(pyslick.Case.load(case).replace(output_root=str(tmp_path / "runs"),
+                                                         end_time=0.01),
+                         quiet=True, threads=1)
+    (result.directory / "snapshot_0000001.vtk").touch()    # read as the state below
+    r, y = np.meshgrid(np.arange(0.025, 1.0, 0.05), np.arange(0.025, 1.5, 0.05))
+    r, y = r.ravel(), y.ravel()
+    on_axis = r < circular.AXIS_BAND[1]
+    velocity = np.zeros((r.size, 3))
+    velocity[:, 1] = np.where(on_axis, -0.1, 0.02)
+    fields = {"velocity": velocity, "density": np.full(r.size, 1000.0),
+              "pressure": 1000 * 9.81 * (1.5 - y) + np.where(on_axis, 250.0, 0.0),
+              "phase": np.full(r.size, 2.0), "mass": 1000 * 0.05**2 * 2 * np.pi * r}
+    points = np.column_stack([r + 0.5, y, np.zeros(r.size)])
+    monkeypatch.setattr(circular, "_snapshot", lambda path: (0.1, points, fields))
+    [row] = circular.axis_rows(result)
+    assert row.vz_water_axis == pytest.approx(-0.1)
+    assert row.vz_water_bulk == pytest.approx(0.02)
+    assert row.pressure_water_axis == pytest.approx(250.0)
+    assert row.density_axis == 0 and row.oil_depth_axis == 0
+
+
 def test_the_lattice_measure_on_a_known_lattice(tmp_path):
     # Water on a square lattice of spacing dx with 20 more particles a tenth of dx from
     # 20 of its points (40 of 120 paired), oil on a lattice of dx/2: the water's median
