@@ -5,8 +5,8 @@ The circular slick is the paper's cylinder spreading as a circle, an axisymmetri
 run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law is
 Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
 studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, the last a run of
-about an hour and a half here that runs only with --long), another density ratio and another volume, a
-tank twice as wide and B four times as stiff. Every figure the section gives is computed
+about an hour and a half here that runs only with --long), another density ratio and
+another volume, a tank twice as wide and B four times as stiff. Every figure the section gives is computed
 here from the stored runs: the exponents and k1 of the extent and D, the front's Froude
 number and the similarity solution's k1 and shape at it, the shallow-water model of the
 same release and of each run's own layer (pyslick.shallow_water), the observed order of
@@ -238,8 +238,10 @@ def axis_rows(result: Result) -> list[AxisRow]:
     """The axis against the bulk at every snapshot: rms speed, rms density deviation (of
     each particle from the median density of its phase's bulk particles in its 0.1 m band
     of depth), how deep oil reaches on the axis (a jet down the axis carries it there),
-    and whether the densities on the axis still agree with the particles' spacing (the
-    kernel sums of its submerged particles)."""
+    whether the densities on the axis still agree with the particles' spacing (the
+    kernel sums of its submerged particles), and how the water near the top moves and
+    presses on the axis against the bulk (a flow down the axis, a pressure short of the
+    bulk's at the same depth)."""
     values = result.summary["case_values"]
     axis, level = values["column_centre"], values["water_depth"]
     h = values["smoothing_ratio"] * values["particle_spacing"]
@@ -266,8 +268,8 @@ def axis_rows(result: Result) -> list[AxisRow]:
         row = AxisRow(time / t_f(result), _rms(speed[on_axis]), _rms(speed[bulk]),
                       _rms(deviation[on_axis]), _rms(deviation[bulk]),
                       float(level - points[oil, 1].min()) if np.any(oil) else 0.0)
-        depth = level - points[:, 1]
-        flowing = (phase == 2) & (depth > FLOW_DEPTHS[0]) & (depth < FLOW_DEPTHS[1])
+        below_level = level - points[:, 1]
+        flowing = (phase == 2) & (below_level > FLOW_DEPTHS[0]) & (below_level < FLOW_DEPTHS[1])
         if np.any(flowing & on_axis) and np.any(flowing & bulk):
             row.vz_water_axis = float(np.mean(fields["velocity"][flowing & on_axis, 1]))
             row.vz_water_bulk = float(np.mean(fields["velocity"][flowing & bulk, 1]))
