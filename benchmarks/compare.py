@@ -1,6 +1,8 @@
 """Two builds of slick_sph side by side on the same machine, in one run: the time loop of
-cr092 (the paper's 2,500 particles, 5,847 steps) and of a 1e5-particle version of it (30
-steps), on one and two threads, runs of the two builds alternating, medians of repeats.
+cr092 (the paper's 2,500 particles, 5,847 steps), of a 1e5-particle version of it (30
+steps) and of the circular slick (cases/circular.nml at dx = 0.04 m to 1 t_f: rings, the
+axis's images, two fluids and the interface diffusion), on one and two threads, runs of
+the two builds alternating, medians of repeats.
 
     python benchmarks/compare.py OLD_SLICK_SPH [NEW_SLICK_SPH] [--repeats 5]
     python benchmarks/compare.py --commit REV     # builds REV's executable first
@@ -27,8 +29,8 @@ RESULTS = ROOT / "benchmarks" / "compare.json"
 PAPER_DT, PAPER_DX = 1.41e-4, 0.02
 
 
-def cases(directory: Path) -> dict[str, tuple[Path, int, int]]:
-    """name -> (case file, particles, steps)."""
+def cases(directory: Path) -> dict[str, Path]:
+    """name -> case file."""
     dx = 1.0 / 316
     dt = PAPER_DT * dx / PAPER_DX
     large = directory / "scale1e5.nml"
@@ -38,17 +40,20 @@ def cases(directory: Path) -> dict[str, tuple[Path, int, int]]:
     paper = directory / "cr092.nml"
     paper.write_text((ROOT / "cases" / "cr092.nml").read_text()
                      + "\n&output progress = .false. /\n")
-    return {"cr092": (paper, 2500, 5847), "1e5 particles": (large, 316 * 316, 31)}
+    circular = directory / "circular.nml"
+    circular.write_text((ROOT / "cases" / "circular.nml").read_text()
+                        + "\n&scene particle_spacing = 0.04 /\n&time end_time = 0.8244 /\n"
+                        "&output progress = .false., profile_every = 0 /\n")
+    return {"cr092": paper, "1e5 particles": large, "circular dx 0.04": circular}
 
 
-def loop_time(executable: Path, case: Path, threads: int, work: Path) -> float:
-    """The time loop of one run, in s, from the run's summary."""
+def run_summary(executable: Path, case: Path, threads: int, work: Path) -> dict:
+    """The summary of one run (its time loop, loop_time_s, in s)."""
     completed = subprocess.run([str(executable), str(case)], cwd=work, capture_output=True,
                                text=True, env={**os.environ, "OMP_NUM_THREADS": str(threads)})
     if completed.returncode != 0:
         sys.exit(f"{executable} {case}: {completed.stderr.strip()}")
-    summary = json.loads((work / "runs" / case.stem / "summary.json").read_text())
-    return float(summary["loop_time_s"])
+    return json.loads((work / "runs" / case.stem / "summary.json").read_text())
 
 
 def build_commit(revision: str, directory: Path) -> Path:
@@ -77,15 +82,17 @@ def main() -> None:
         old = build_commit(args.commit, work) if args.commit else args.old.resolve()
         builds = {"old": old, "new": args.new.resolve()}
         rows = []
-        for name, (case, particles, steps) in cases(work).items():
+        for name, case in cases(work).items():
             for threads in (1, 2):
                 times = {label: [] for label in builds}
                 for _ in range(args.repeats):
                     for label, executable in builds.items():
-                        times[label].append(loop_time(executable, case, threads, work))
+                        summary = run_summary(executable, case, threads, work)
+                        times[label].append(float(summary["loop_time_s"]))
                 medians = {label: statistics.median(t) for label, t in times.items()}
-                rows.append({"case": name, "threads": threads, "particles": particles,
-                             "steps": steps, "times": times, "medians": medians})
+                rows.append({"case": name, "threads": threads,
+                             "particles": summary["moving_particles"],
+                             "steps": summary["steps"], "times": times, "medians": medians})
                 print(f"{name:14s} {threads} thread(s): old {medians['old']:.3f} s, "
                       f"new {medians['new']:.3f} s, new/old {medians['new'] / medians['old']:.3f}",
                       flush=True)
