@@ -149,9 +149,15 @@ def reached(result: Result) -> float:
     return float(result.time[-1] / t_f(result))
 
 
+def reaches(result: Result, factor: float) -> bool:
+    """Whether the run went to `factor` t_f (its end time, rounded to
+    validation.END_TIME_DECIMALS, may fall that much short of the factor it ran to)."""
+    return factor * t_f(result) <= result.time[-1] + 0.5 * 10.0**-validation.END_TIME_DECIMALS
+
+
 def value_at(result: Result, factor: float, series: str = "extent") -> float | None:
     """The extent (or D) at `factor` t_f, m; None past the run's end."""
-    if factor > reached(result) * (1 + 1e-6):
+    if not reaches(result, factor):
         return None
     return validation.value_at(result, factor, series)
 
@@ -715,7 +721,7 @@ def _shape_against_model(r: Result, name: str, froudes: dict[str, float],
     centre = r.summary["case_values"]["spread_centre"]
     stored = np.unique(profile["time"])
     times = sorted({float(stored[np.argmin(np.abs(stored - f * spill.t_f))])
-                    for f in MODEL_PROFILE_TIMES if f <= reached(r) * (1 + 1e-6)})
+                    for f in MODEL_PROFILE_TIMES if reaches(r, f)})
     model = validation.shallow_water_of(r, fr, max(WINDOW[1], times[-1] / spill.t_f),
                                         profile_times=tuple(times))
     lines = ["The same profiles against the shallow-water model of the release (above; "

@@ -42,6 +42,11 @@ class Run:
     long: bool = False              #: hours: run only when asked (validate --long)
 
 
+#: A run's end time is its end_factor t_f rounded to this many decimals of a second, so
+#: a run may end up to half of 10^-END_TIME_DECIMALS s short of end_factor t_f.
+END_TIME_DECIMALS = 4
+
+
 def _t_f(height: float, oil_density: float, water_density: float = 1000.0) -> float:
     return fay.phase_end_time(height, oil_density, water_density)
 
@@ -99,7 +104,7 @@ def case_of(run: Run, output_root: Path, source: Path = CASE) -> Case:
     overrides = dict(run.overrides)
     height = overrides.get("column_height", base.get("column_height", 1.0))
     oil = overrides.get("oil_density", base.get("oil_density", 850.0))
-    overrides["end_time"] = round(run.end_factor * _t_f(height, oil), 4)
+    overrides["end_time"] = round(run.end_factor * _t_f(height, oil), END_TIME_DECIMALS)
     # Checkpoints, so that an interrupted validation goes on where its runs stopped.
     return base.replace(run_name=run.name, output_root=str(output_root / "validation"),
                         progress=False, checkpoint_every=5000, **overrides)

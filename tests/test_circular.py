@@ -88,6 +88,13 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     f = circular.fit(result, (1.0, 3.0))
     assert 0.2 < f.exponent_extent < 1.2 and 0.3 < f.k1_extent < 2.0
     assert circular.value_at(result, 5.0) is None
+    # A run's end time is rounded to 0.1 ms: one that ends within 0.05 ms short of a time
+    # has reached it (the dx = 0.01 m run to 5 t_f ends 20 us short of it).
+    end = circular.reached(result)
+    t_f = validation.spill_of(result).t_f
+    assert circular.reaches(result, end + 0.4e-4 / t_f)
+    assert not circular.reaches(result, end + 0.6e-4 / t_f)
+    assert circular.value_at(result, end + 0.4e-4 / t_f) == result.extent[-1]
     lines = circular.section({"circular-dx0.02": result}, tmp_path)
     text = "\n".join(lines)
     for heading in ("# The circular slick against physics", "## Convergence", "## The axis",
