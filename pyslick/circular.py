@@ -6,12 +6,12 @@ run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law
 Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
 studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, the last a run of
 about an hour and a half here that runs only with --long), another density ratio and
-another volume, a tank twice as wide and B four times as stiff. Every figure the section gives is computed
-here from the stored runs: the exponents and k1 of the extent and D, the front's Froude
-number and the similarity solution's k1 and shape at it, the shallow-water model of the
-same release and of each run's own layer (pyslick.shallow_water), the observed order of
-the dx study, the axis against the bulk and the particles' spacing from the snapshots,
-the oil's mass and volume.
+another volume, a tank twice as wide and B four times as stiff. Every figure the section
+gives is computed here from the stored runs: the exponents and k1 of the extent and D,
+the front's Froude number and the similarity solution's k1 and shape at it, the
+shallow-water model of the same release and of each run's own layer
+(pyslick.shallow_water), the observed order of the dx study, the axis against the bulk
+and the particles' spacing from the snapshots, the oil's mass and volume.
 """
 
 from __future__ import annotations
@@ -509,7 +509,7 @@ def _shallow_water(results: dict[str, Result], froudes: dict[str, float]) -> lis
     label, fr = list(froudes.items())[-1]
     rows = []
     for name, r in runs.items():
-        if reached(r) < WINDOW[1] * 0.999:
+        if not reaches(r, WINDOW[1]):
             continue
         model = shallow_water_from(r, fr)
         if model is None:
