@@ -31,6 +31,13 @@ contains
     model%moment_floor = real(case%sph%cspm_moment_floor, wp)
     model%density_diffusion = real(case%sph%density_diffusion, wp)
     model%interface_diffusion = real(case%sph%interface_diffusion, wp)
+    if (case%sph%hydrostatic_split > 0.0_dp) then
+      model%split_depth = case%sph%hydrostatic_split
+      model%split_level = water_level(case)
+      model%split_rest_density = case%fluid%water_density
+      model%split_b = case%sph%eos_b
+      model%split_gamma = case%sph%eos_gamma
+    end if
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))

@@ -77,16 +77,25 @@ DEEP_TANK = """
 """
 
 
-def test_deep_water_starts_in_the_balance_of_its_pressure_sum(executable, tmp_path):
+@pytest.mark.parametrize("split, settles", [(0.0, 0.05e-3), (0.6, 0.1e-3)])
+def test_deep_water_starts_in_the_balance_of_its_pressure_sum(executable, tmp_path, split,
+                                                              settles):
     # The water starts from dP/dd = rho(P) g / M, M the lattice's kernel moment (the
     # symmetric sum over the lattice is M times the gradient): with u = 1 + P/B and
     # rho = rho0 u^(1/7), u^(6/7) = u_top^(6/7) + (6/7) rho0 (g / M) d / B, down each
     # column from its top water particle. Started from rho0 g d instead (7 % less at the
     # bottom), this tank settled: its water sank 0.4 mm in 0.5 s, rising and falling
-    # at 0.03 m/s on average (a 3 m tank at 0.15 m/s, docs/model.md).
+    # at 0.03 m/s on average (a 3 m tank at 0.15 m/s, docs/model.md). With the
+    # hydrostatic split below 0.6 m, the weight the split carries and the sums of the
+    # rest hold the same balance, at the walls and the bottom too, but for the curvature
+    # of the blend (0.2-0.6 m down), which the sums resolve to second order: +-0.013
+    # m/s2 at its ends, and the column settles 0.08 mm higher.
     from sph_reference import lattice_moment, wendland_c2
 
-    start, end = start_and_end(executable, tmp_path, DEEP_TANK, 0.5)
+    template = DEEP_TANK.replace("variable_smoothing = .false.",
+                                 f"variable_smoothing = .false., hydrostatic_split = {split}")
+    assert f"hydrostatic_split = {split}" in template
+    start, end = start_and_end(executable, tmp_path, template, 0.5)
     a = start.particles
     water = (a["phase"] == 2) & (a["x"] > 0.1) & (a["x"] < 0.3)
     moment = lattice_moment(1.3, wendland_c2)
@@ -104,7 +113,7 @@ def test_deep_water_starts_in_the_balance_of_its_pressure_sum(executable, tmp_pa
     w0, w1 = a["phase"] == 2, p["phase"] == 2
     centre0 = np.sum(a["mass"][w0] * a["y"][w0]) / a["mass"][w0].sum()
     centre1 = np.sum(p["mass"][w1] * p["y"][w1]) / p["mass"][w1].sum()
-    assert abs(centre1 - centre0) < 0.05e-3
+    assert abs(centre1 - centre0) < settles
     assert abs(np.mean(p["vy"][w1])) < 0.005
 
 
@@ -149,3 +158,83 @@ def test_oil_in_water_at_rest_is_buoyed_up(probes, tmp_path, side):
     assert np.allclose(ay[oil], (1000.0 / 850.0 - 1) * g, rtol=5e-3)
     around = ~oil & (np.abs(x - centre[0]) < 0.2) & (np.abs(y - centre[1]) < 0.2)
     assert np.max(np.abs(ay[around])) < 0.02 * g
+
+
+SPLIT_CASE = """
+&scene water = 'moving', tank_length = 2.0, column_centre = 1.0, water_depth = 1.2,
+  tank_height = 2.0, particle_spacing = 0.02 /
+&sph kernel = 'wendland_c2', pressure_gradient = 'symmetric', renormalise_every = 0,
+  negative_pressure = 'zero', laminar_viscosity = .false., av_alpha = 0.0, eos_b = 2.0e4,
+  variable_smoothing = .false., hydrostatic_split = {split} /
+&time end_time = 1.0 /
+"""
+
+
+def split_column(depth, split, b, gamma, g_rest, steps=20000):
+    """The hydrostatic split's pressure at `depth` (m), integrated here step by step
+    (RK4): dP/dd = rho(P) w(d) g_rest, rho(P) = 1000 (1 + P/B)^(1/gamma), w the
+    smoothstep from 0 at split/3 to 1 at split. Returns (P, w)."""
+    def share(d):
+        t = np.clip((d - split / 3) / (split - split / 3), 0.0, 1.0)
+        return t * t * (3 - 2 * t)
+
+    def slope(d, p):
+        return 1000.0 * (1 + p / b) ** (1 / gamma) * share(d) * g_rest
+
+    p, step = np.zeros_like(depth), depth / steps
+    for k in range(steps):
+        d = k * step
+        k1 = slope(d, p)
+        k2 = slope(d + step / 2, p + step / 2 * k1)
+        k3 = slope(d + step / 2, p + step / 2 * k2)
+        k4 = slope(d + step, p + step * k3)
+        p = p + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return p, share(depth)
+
+
+def test_the_hydrostatic_split_buoys_oil_exactly_wherever_the_particles_lie(probes, tmp_path):
+    # Water with a square of 16 oil particles at 0.8 m depth, every particle moved at random
+    # by up to 0.3 dx from its lattice node, and each at the split's own pressure at its
+    # height: the pressure sums then have nothing left to sum, and every particle's
+    # acceleration is its share of the weight the split carries less g,
+    # a_y = rho_s w g / rho - g: zero in the deep water, (rho_w / rho_o - 1) g on the oil,
+    # however the particles lie. The same particles without the split, each at the
+    # pressure of the column above it, give the oil a buoyancy the disorder decides.
+    from sph_reference import lattice_moment, wendland_c2
+
+    dx, b, g, gamma, split = 0.02, 2.0e4, 9.81, 7.0, 0.6
+    g_rest = g / lattice_moment(1.3, wendland_c2)
+    gx, gy = np.meshgrid((np.arange(40) + 0.5) * dx, (np.arange(60) + 0.5) * dx)
+    x, y = gx.ravel(), gy.ravel()
+    oil = (np.abs(x - 0.4) < 2 * dx) & (np.abs(y - 0.4) < 2 * dx)
+    assert oil.sum() == 16
+    jitter = np.random.default_rng(7).uniform(-0.15 * dx, 0.15 * dx, (2, x.size))
+    x, y = x + jitter[0], y + jitter[1]
+    order = np.argsort(np.where(oil, 1, 2), kind="stable")
+    x, y, oil = x[order], y[order], oil[order]
+    phase = np.where(oil, 1, 2).astype(np.int32)
+    rest = np.where(oil, 850.0, 1000.0)
+    depth = 1.2 - y
+
+    def rates(split_depth, pressure):
+        case = write_case(tmp_path, SPLIT_CASE.format(split=split_depth))
+        rho = rest * (1 + pressure / b) ** (1 / gamma)
+        out = probes.sph_rates(str(case), phase, 0, x, y, 0 * x, 0 * y, rho * dx**2,
+                               np.array(rho, order="F"), np.full(x.size, 1.3 * dx))
+        assert out[5] == 0, out[6]
+        return out[2], out[3], rho
+
+    pressure, share = split_column(depth, split, b, gamma, g_rest)
+    ax, ay, rho = rates(split, pressure)
+    weight = 1000.0 * (1 + pressure / b) ** (1 / gamma) * share * g
+    assert np.max(np.abs(ax)) < 1e-9 * g
+    assert np.max(np.abs(ay - (weight / rho - g))) < 1e-9 * g
+    deep = ~oil & (depth > split)
+    assert deep.sum() > 1000 and np.max(np.abs(ay[deep])) < 1e-9 * g
+    buoyancy = (1000.0 / 850.0 - 1) * g
+    assert np.allclose(ay[oil], buoyancy, rtol=1e-9)
+
+    # Without the split: the column's own pressure, dP/dd = rho(P) g_rest from the level.
+    column, _ = split_column(depth, 1e-9, b, gamma, g_rest)
+    _, ay_sums, _ = rates(0.0, column)
+    assert abs(np.mean(ay_sums[oil]) - buoyancy) > 0.2 * buoyancy
