@@ -1,11 +1,13 @@
 """Two builds of slick_sph side by side on the same machine, in one run: the time loop of
 cr092 (the paper's 2,500 particles, 5,847 steps), of a 1e5-particle version of it (30
-steps) and of the circular slick (cases/circular.nml at dx = 0.04 m to 1 t_f: rings, the
-axis's images, two fluids and the interface diffusion), on one and two threads, runs of
-the two builds alternating, medians of repeats.
+steps), of the circular slick (cases/circular.nml at dx = 0.04 m to 1 t_f: rings, the
+axis's images, two fluids, the interface diffusion and the hydrostatic split) and of
+cases/still_tank.nml (oil on moving water in a walled tank: the planar two-fluid and wall
+loops), on one and two threads, runs of the two builds alternating, medians of repeats.
 
     python benchmarks/compare.py OLD_SLICK_SPH [NEW_SLICK_SPH] [--repeats 5]
     python benchmarks/compare.py --commit REV     # builds REV's executable first
+    python benchmarks/compare.py --commit REV --threads 1 --cases cr092,"still tank"
 
 NEW defaults to ./build/slick_sph. With --commit, REV is checked out into a temporary
 work tree and built there (meson, the same options as this build), so the comparison is
@@ -46,7 +48,11 @@ def cases(directory: Path, root: Path = ROOT) -> dict[str, Path]:
     circular.write_text((root / "cases" / "circular.nml").read_text()
                         + "\n&scene particle_spacing = 0.04 /\n&time end_time = 0.8244 /\n"
                         "&output progress = .false., profile_every = 0 /\n")
-    return {"cr092": paper, "1e5 particles": large, "circular dx 0.04": circular}
+    tank = directory / "still_tank.nml"
+    tank.write_text((root / "cases" / "still_tank.nml").read_text()
+                    + "\n&output progress = .false. /\n")
+    return {"cr092": paper, "1e5 particles": large, "circular dx 0.04": circular,
+            "still tank": tank}
 
 
 def run_summary(executable: Path, case: Path, threads: int, work: Path) -> dict:
@@ -92,6 +98,9 @@ def main() -> None:
     parser.add_argument("new", nargs="?", type=Path, default=ROOT / "build" / "slick_sph")
     parser.add_argument("--commit", help="build this revision as the old build")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--threads", default="1,2",
+                        help="thread counts, comma-separated (default 1,2)")
+    parser.add_argument("--cases", help="only these cases, comma-separated")
     parser.add_argument("--output", type=Path, default=RESULTS,
                         help=f"where the table goes (default {RESULTS.relative_to(ROOT)})")
     args = parser.parse_args()
@@ -104,13 +113,15 @@ def main() -> None:
             builds = {"old": old, "new": args.new.resolve()}
             scenes = {"old": cases(work / "old", work / "tree" if args.commit else ROOT),
                       "new": cases(work / "new")}
-            rows = [one_case(name, threads, builds, scenes, args.repeats, work)
-                    for name in scenes["new"] for threads in (1, 2)]
+            threads = [int(t) for t in args.threads.split(",")]
+            names = args.cases.split(",") if args.cases else list(scenes["new"])
+            rows = [one_case(name, count, builds, scenes, args.repeats, work)
+                    for name in names for count in threads]
         finally:
             if args.commit:
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
                                 str(work / "tree")], capture_output=True)
-    for case in {row["case"] for row in rows}:
+    for case in {row["case"] for row in rows} if threads == [1, 2] else ():
         one, two = (next(r for r in rows if r["case"] == case and r["threads"] == t)
                     for t in (1, 2))
         for label in ("old", "new"):
