@@ -260,10 +260,14 @@ contains
   !> dP/dd = rho(P) g, whose density grows with the pressure it carries. With
   !> u = 1 + P/B it integrates to u**(1 - 1/gamma) = u_top**(1 - 1/gamma)
   !> + (1 - 1/gamma) rho0 g d / B; rho0 g d alone leaves the column lighter than its
-  !> weight, and it settles.
+  !> weight, and it settles. With gamma = 1, u = u_top exp(rho0 g d / B).
   elemental real(dp) function tait_hydrostatic(rest_density, b, gamma, g, top_pressure, depth)
     real(dp), intent(in) :: rest_density, b, gamma, g, top_pressure, depth
     real(dp) :: power
+    if (gamma == 1.0_dp) then
+      tait_hydrostatic = (b + top_pressure) * exp(rest_density * g * depth / b) - b
+      return
+    end if
     power = 1.0_dp - 1.0_dp / gamma
     tait_hydrostatic = b * (((1.0_dp + top_pressure / b)**power &
                              + power * rest_density * g * depth / b)**(1.0_dp / power) - 1.0_dp)
@@ -427,7 +431,8 @@ contains
   !> from 0 at D/3 to 1 at D (D = split_depth): split up to the level, the surface oil
   !> expanded. P_s is the Tait fluid at rest, dP/dd = rho(P) w g_rest: with d_w the
   !> integral of w over the depth, X = 1 + (1 - 1/gamma) rho0 g_rest d_w / B gives
-  !> rho_s = rho0 X^(1/(gamma-1)) and P_s = B (X rho_s/rho0 - 1), one power for both.
+  !> rho_s = rho0 X^(1/(gamma-1)) and P_s = B (X rho_s/rho0 - 1), one power for both
+  !> (gamma = 1: rho_s = rho0 exp(rho0 g_rest d_w / B), P_s = B (rho_s/rho0 - 1)).
   !> g_rest, the gravity under which the lattice at rest balances the sums
   !> (slick_scene::rest_gravity), with g in the weight: the sum of the rest, M times
   !> (rho - rho_s w) g_rest on the lattice, and the weight add up to rho g, so the fluid
@@ -446,9 +451,14 @@ contains
     share = t * t * (3.0_dp - 2.0_dp * t)
     carried = (model%split_depth - top) * (t**3 - 0.5_dp * t**4) &
               + max(depth - model%split_depth, 0.0_dp)
-    x = 1.0_dp + (1.0_dp - 1.0_dp / model%split_gamma) * model%split_rest_density &
-        * model%rest_gravity * carried / model%split_b
-    relative = x**(1.0_dp / (model%split_gamma - 1.0_dp))
+    if (model%split_gamma == 1.0_dp) then
+      relative = exp(model%split_rest_density * model%rest_gravity * carried / model%split_b)
+      x = 1.0_dp
+    else
+      x = 1.0_dp + (1.0_dp - 1.0_dp / model%split_gamma) * model%split_rest_density &
+          * model%rest_gravity * carried / model%split_b
+      relative = x**(1.0_dp / (model%split_gamma - 1.0_dp))
+    end if
     pressure = real(model%split_b * (x * relative - 1.0_dp), wp)
     weight = real(model%split_rest_density * relative * share * model%gravity, wp)
   end subroutine rest_state

@@ -117,6 +117,26 @@ def test_deep_water_starts_in_the_balance_of_its_pressure_sum(executable, tmp_pa
     assert abs(np.mean(p["vy"][w1])) < 0.005
 
 
+def test_deep_water_of_gamma_one_starts_at_its_pressure(executable, tmp_path):
+    # With gamma = 1 the Tait fluid at rest has dP/dd = rho0 (1 + P/B) g_rest, so
+    # 1 + P/B grows as exp(rho0 g_rest d / B) (the power law of gamma > 1 has no limit
+    # to take there, and gave P = 0: the tank fell).
+    from sph_reference import lattice_moment, wendland_c2
+
+    template = DEEP_TANK.replace("eos_b = 2.0e4", "eos_b = 2.0e5, eos_gamma = 1.0")
+    assert "eos_gamma = 1.0" in template
+    start, _ = start_and_end(executable, tmp_path, template, 2.0e-4)
+    a = start.particles
+    water = (a["phase"] == 2) & (a["x"] > 0.1) & (a["x"] < 0.3)
+    b, g = 2.0e5, 9.81 / lattice_moment(1.3, wendland_c2)
+    top = a["y"][water].max()
+    top_pressure = a["pressure"][water & (a["y"] == top)][0]
+    assert top_pressure > 0
+    expected = (b + top_pressure) * np.exp(1000.0 * g * (top - a["y"][water]) / b) - b
+    assert np.max(np.abs(a["pressure"][water] - expected)) < 1e-8 * expected.max()
+    assert expected.max() > 1.5e4
+
+
 BLOB_CASE = """
 &scene water = 'moving', tank_length = 2.0, column_centre = 1.0, water_depth = 1.5,
   tank_height = 2.0, particle_spacing = 0.02 /
