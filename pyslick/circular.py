@@ -580,7 +580,23 @@ def _convergence(results: dict[str, Result]) -> list[str]:
             lines += [f"At {t:g} t_f: observed order {observed_order(*e):.2f}, Richardson's "
                       f"value {limit:.3f} m, the finest run {100 * (e[2] / limit - 1):+.1f} % "
                       "off it.", ""]
+            if t == 5.0:
+                lines += _time_against_error(results, limit)
     return lines
+
+
+def _time_against_error(results: dict[str, Result], limit: float) -> list[str]:
+    lines = ["Time against error at 5 t_f: each run's time loop to 5 t_f as it ran in the "
+             "study (on the threads shown, one run at a time; a run to 8 t_f "
+             "is counted 5/8 of its loop, its time step being fixed), and its extent's "
+             "error against Richardson's value (* on the Pareto front):", "",
+             "| run | dx (m) | threads | loop to 5 t_f (s) | particle-steps/s | extent error |",
+             "|---|---|---|---|---|---|"]
+    for c in validation.time_against_error(results, RESOLUTION, limit):
+        lines.append(f"| {c.name}{' *' if c.on_front else ''} | {c.spacing:g} | {c.threads} | "
+                     f"{c.seconds:.0f} | {results[c.name].particle_steps_per_second:.3g} | "
+                     f"{100 * c.error:.1f} % |")
+    return lines + [""]
 
 
 def _axis(results: dict[str, Result]) -> list[str]:

@@ -513,29 +513,48 @@ def _late(results: dict[str, Result]) -> list[str]:
                     "run is still at least five particles thick.", ""]
 
 
+def loop_to(result: Result, factor: float) -> float:
+    """The time loop (s) to `factor` t_f of a run with a fixed time step: its steps, and
+    so about its time, go in proportion to t. A resumed run's loop is of the steps since
+    its checkpoint, and is scaled to all of them."""
+    end = result.time[-1] / spill_of(result).t_f
+    steps = int(result.summary["steps"])
+    since = steps - int(result.summary.get("resumed_from_step", 0))
+    return result.summary["loop_time_s"] * (steps * factor / end) / since
+
+
+@dataclass(frozen=True)
+class Cost:
+    """One run's time loop to 5 t_f against its extent's relative error there."""
+    name: str
+    spacing: float      #: m
+    threads: int
+    seconds: float      #: s, the time loop to 5 t_f
+    error: float        #: |extent - extrapolated| / extrapolated
+    on_front: bool      #: no other run is both faster and more accurate
+
+
+def time_against_error(results: dict[str, Result], names: tuple[str, ...],
+                       limit: float) -> list[Cost]:
+    """The runs `names` that have results, fastest first, their extent at 5 t_f against
+    the extrapolated `limit` (m), with the Pareto front (the runs no other beats in
+    both)."""
+    costs, best = [], float("inf")
+    rows = sorted((loop_to(results[n], 5.0), abs(value_at(results[n], 5) - limit) / limit, n)
+                  for n in names if n in results)
+    for seconds, error, name in rows:
+        r = results[name]
+        costs.append(Cost(name, r.summary["case_values"]["particle_spacing"],
+                          r.summary["threads"], seconds, error, error < best))
+        best = min(best, error)
+    return costs
+
+
 def _time_against_error(results: dict[str, Result], limit: float) -> list[str]:
-    """Each run's time loop to 5 t_f against its extent's error there, relative to the
-    extrapolated `limit`, and the runs no other beats in both (the Pareto front)."""
-    rows = []
     # The paper's spill in the 16 m tank, 3 m deep: only the resolution, time step and
     # domain differ.
     same_spill = ("dx0.08", "dx0.04", "floating", "dx0.01", "dt2-dx0.04", "dt4-dx0.04",
                   "half-dx1_24", "whole-dx1_24")
-    for name in (n for n in same_spill if n in results):
-        r = results[name]
-        end = r.time[-1] / spill_of(r).t_f
-        # A fixed time step: the steps, and so about the time, go in proportion to t.
-        seconds = r.summary["loop_time_s"] * 5 / end
-        error = abs(value_at(r, 5) - limit) / limit
-        half = r.summary["case_values"].get("symmetry", True)
-        rows.append((seconds, error, name, r.summary["case_values"]["particle_spacing"], half,
-                     r.summary["threads"]))
-    rows.sort()
-    front, best = set(), float("inf")
-    for seconds, error, name, *_ in rows:
-        if error < best:
-            front.add(name)
-            best = error
     lines = ["", "Time against error at 5 t_f (the time loop to 5 t_f on the threads "
              "each run took, two one-thread runs sharing the two cores at once: "
              "runs to 8 t_f are counted 5/8 of theirs, the steps going in proportion to t; "
@@ -543,10 +562,11 @@ def _time_against_error(results: dict[str, Result], limit: float) -> list[str]:
              "front):", "",
              "| run | dx (m) | domain | threads | loop to 5 t_f (s) | extent error |",
              "|---|---|---|---|---|---|"]
-    for seconds, error, name, spacing, half, threads in rows:
-        lines.append(f"| {name}{' *' if name in front else ''} | {spacing:.3g} | "
-                     f"{'half' if half else 'whole'} | {threads} | {seconds:.0f} | "
-                     f"{100 * error:.1f} % |")
+    for c in time_against_error(results, same_spill, limit):
+        half = results[c.name].summary["case_values"].get("symmetry", True)
+        lines.append(f"| {c.name}{' *' if c.on_front else ''} | {c.spacing:.3g} | "
+                     f"{'half' if half else 'whole'} | {c.threads} | {c.seconds:.0f} | "
+                     f"{100 * c.error:.1f} % |")
     return lines
 
 

@@ -79,6 +79,29 @@ def test_richardson_recovers_the_limit_of_a_power_law(order):
         (0.03 / 0.7) ** (1 / order), rel=1e-9)
 
 
+def test_time_against_error_scales_resumed_runs_and_finds_the_pareto_front():
+    def run(spacing, loop, steps, resumed, extent_scale):
+        r = fake_result(tmp_path=None)
+        r.extent = r.extent * extent_scale
+        r.summary = {**r.summary, "steps": steps, "resumed_from_step": resumed,
+                     "loop_time_s": loop, "threads": 1,
+                     "case_values": {**r.summary["case_values"], "particle_spacing": spacing}}
+        return r
+    # To 8 t_f in 88 s: 5 t_f in 55 s. Resumed at step 300 of 400, 20 s for the last 100
+    # steps: 80 s for all 400, 50 s to 5 t_f (the fake's t_f is 0.8244 s rounded).
+    runs = {"coarse": run(0.04, 88.0, 400, 0, 0.8), "resumed": run(0.02, 20.0, 400, 300, 0.9),
+            "slow": run(0.02, 200.0, 400, 0, 0.7), "fine": run(0.01, 400.0, 400, 0, 0.99)}
+    assert validation.loop_to(runs["coarse"], 5.0) == pytest.approx(55.0, rel=1e-4)
+    assert validation.loop_to(runs["resumed"], 5.0) == pytest.approx(50.0, rel=1e-4)
+    limit = validation.value_at(fake_result(), 5)
+    costs = validation.time_against_error(runs, ("coarse", "resumed", "slow", "fine", "none"),
+                                          limit)
+    assert [c.name for c in costs] == ["resumed", "coarse", "slow", "fine"]
+    assert [c.error for c in costs] == pytest.approx([0.1, 0.2, 0.3, 0.01])
+    # Slower and worse than "resumed": "coarse" and "slow" are off the front.
+    assert [c.on_front for c in costs] == [True, False, False, True]
+
+
 @pytest.mark.parametrize("long", [False, True])
 def test_runs_of_hours_run_only_when_asked(monkeypatch, tmp_path, long):
     # Every run but the long one has finished; nothing is run unless --long asks, and an
