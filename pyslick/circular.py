@@ -412,6 +412,7 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
                          f"{f.exponent_diameter:.3f} | {f.k1_extent:.3f}, {f.k1_diameter:.3f} | "
                          f"{_cell(fr)} ({count}) | {_cell(similar)} | "
                          f"{100 * (f.k1_extent / similar - 1):+.1f} % |")
+    lines += _layer_in_particles(results)
     model_froude = _model_froude(results)
     lines += ["", "![D(t) and the extent against Fay's axisymmetric law](circular_spread.png)", ""]
     _plot_spread(results, figures / "circular_spread.png", model_froude)
@@ -425,6 +426,37 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
     lines += _domain(results)
     lines += _stiffness(results)
     lines += _conservation(results)
+    return lines
+
+
+#: When the layer's thickness is read, in t_f: the fit windows' ends and between.
+LAYER_TIMES = (2.0, 3.0, 5.0, 8.0)
+
+
+def mean_thickness(result: Result, factor: float) -> float | None:
+    """The oil's mean thickness (m) at `factor` t_f: its volume at rest density over the
+    extent's circle, V / (pi (extent/2)^2); None if the run did not get there."""
+    extent = value_at(result, factor)
+    return None if extent is None else spill_of(result).oil / (math.pi * (extent / 2) ** 2)
+
+
+def _layer_in_particles(results: dict[str, Result]) -> list[str]:
+    lines = ["", "The layer the fits see, in particles: the oil's mean thickness over the "
+             "extent's circle, V / (pi (extent/2)^2), over dx. A kernel needs about 2h = "
+             "2.6 dx of fluid under the surface; where the mean is below that, much of the "
+             "extent is a film one or two particles thick, which the sums do not resolve: "
+             "its spreading is set by dx more than by the layer's hydrostatics (the "
+             "convergence below has the extent at 8 t_f against dx).", "",
+             "| run | " + " | ".join(f"{t:g} t_f" for t in LAYER_TIMES) + " |",
+             "|---|" + "---|" * len(LAYER_TIMES)]
+    for name in (n for n in RESOLUTION if n in results):
+        r = results[name]
+        spacing = r.summary["case_values"]["particle_spacing"]
+        cells = []
+        for t in LAYER_TIMES:
+            h = mean_thickness(r, t)
+            cells.append("-" if h is None else f"{h / spacing:.1f} ({1000 * h:.0f} mm)")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return lines
 
 

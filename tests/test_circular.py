@@ -101,6 +101,12 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
                     "## The thickness profile", "## Conservation and cost"):
         assert heading in text
     assert (tmp_path / "circular_spread.png").is_file()
+    # The layer in particles: V / (pi (extent/2)^2) / dx, where the run got to.
+    extent = circular.value_at(result, 2.0)
+    mean = rest / (math.pi * extent**2 / 4)
+    assert circular.mean_thickness(result, 2.0) == pytest.approx(mean, rel=1e-12)
+    assert f"| circular-dx0.02 | {mean / 0.1:.1f} ({1000 * mean:.0f} mm) | " in text
+    assert circular.mean_thickness(result, 5.0) is None
     # The shallow-water model of the release, and of the run's own layer at 2 t_f.
     t_f = validation.spill_of(result).t_f
     model = validation.shallow_water_of(result, 1.0)
