@@ -604,14 +604,21 @@ def _convergence(results: dict[str, Result]) -> list[str]:
             why = [f"{n} did not reach it" for n, v in zip(names, e) if v is None] + \
                 [f"{n} not run" for n in RESOLUTION if n not in results]
             lines += [f"At {t:g} t_f: no observed order ({'; '.join(why)}).", ""]
+        elif e[0] == e[1] == e[2]:
+            lines += [f"At {t:g} t_f the three extents are the same.", ""]
         elif (e[0] - e[1]) * (e[1] - e[2]) <= 0:
             lines += [f"At {t:g} t_f the three extents do not converge monotonically: no "
                       "observed order.", ""]
         else:
-            limit = richardson(*e)
-            lines += [f"At {t:g} t_f: observed order {observed_order(*e):.2f}, Richardson's "
+            limit, order = richardson(*e), observed_order(*e)
+            lines += [f"At {t:g} t_f: observed order {order:.2f}, Richardson's "
                       f"value {limit:.3f} m, the finest run {100 * (e[2] / limit - 1):+.1f} % "
-                      "off it.", ""]
+                      "off it."]
+            if order < 1:
+                lines[-1] += (" An order below one, the scheme's lowest, says the runs are "
+                              "not yet in the asymptotic range: the value is an estimate, "
+                              "not a bound.")
+            lines.append("")
             if t == 5.0:
                 lines += _time_against_error(results, limit)
     return lines

@@ -152,6 +152,20 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     assert "## The equation of state's stiffness" not in text
     assert "| circular-b8e4-dx0.02 | 20000 | 11.8 | 3.03 |" in stiff
     assert "At 1 t_f: no observed order (circular-dx0.04 not run)." in text
+    # Three resolutions whose extents approach a limit at first order, and three the same.
+    scaled = {name: dataclasses.replace(result, extent=result.extent * factor)
+              for name, factor in zip(circular.RESOLUTION, (0.8, 0.9, 0.95))}
+    converging = "\n".join(circular._convergence(scaled))
+    limit = circular.value_at(result, 1.0)
+    assert f"At 1 t_f: observed order 1.00, Richardson's value {limit:.3f} m, the finest " \
+        "run -5.0 % off it.\n" in converging
+    assert "asymptotic range" not in converging
+    slow = {name: dataclasses.replace(result, extent=result.extent * factor)
+            for name, factor in zip(circular.RESOLUTION, (0.8, 0.9, 0.9 + 0.1 / math.sqrt(2)))}
+    assert "At 1 t_f: observed order 0.50" in "\n".join(circular._convergence(slow))
+    assert "not yet in the asymptotic range" in "\n".join(circular._convergence(slow))
+    same = "\n".join(circular._convergence({name: result for name in circular.RESOLUTION}))
+    assert "At 1 t_f the three extents are the same." in same
     assert "At 5 t_f: no observed order (circular-dx0.02 did not reach it; circular-dx0.01 did " \
         "not reach it; circular-dx0.04 not run)." in text
 
