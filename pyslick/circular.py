@@ -5,7 +5,7 @@ The circular slick is the paper's cylinder spreading as a circle, an axisymmetri
 run in its meridian plane (r, z), every particle a ring (docs/model.md). Its law is
 Fay's axisymmetric one, l = D/2 = k1 (g' V t^2)^(1/4), V the cylinder's volume. The
 studies: the resolution (dx 0.04 and 0.02 m to 8 t_f, 0.01 m to 5 t_f, the last a run of
-about an hour and a half here that runs only with --long), another density ratio and
+about 75 minutes here that runs only with --long), another density ratio and
 another volume, a tank twice as wide and B four times as stiff. Every figure the section
 gives is computed here from the stored runs: the exponents and k1 of the extent and D,
 the front's Froude number and the similarity solution's k1 and shape at it, the
@@ -50,7 +50,7 @@ FLOW_DEPTHS = (0.2, 1.0)
 RUNS = [
     Run("circular-dx0.04", {"particle_spacing": 0.04}),
     Run("circular-dx0.02", {"particle_spacing": 0.02}),
-    # To 5 t_f, the time of the convergence target: about 1.5 h on two cores (8 t_f: 4 h).
+    # To 5 t_f, the time of the convergence target: about 75 min on two cores (8 t_f: 2 h).
     Run("circular-dx0.01", {"particle_spacing": 0.01}, end_factor=5.0, long=True),
     Run("circular-oil900-dx0.04", {"particle_spacing": 0.04, "oil_density": 900.0}),
     Run("circular-column0.5", {"particle_spacing": 0.02, "column_width": 0.5,
