@@ -41,6 +41,7 @@ solver_files = files(
   'fortran/slick_oils.f90',
   'fortran/slick_namelist.f90',
   'fortran/slick_fay.f90',
+  'fortran/slick_hydrostatic_split.f90',
   'fortran/slick_model.f90',
   'fortran/slick_phases.f90',
   'fortran/slick_particles.f90',

@@ -23,6 +23,7 @@ module slick_equations
   use slick_neighbours, only: pair_list
   use slick_pair_loops, only: pair_loop_id, run_pair_loop, shepard_sums
   use slick_axis, only: ring_length
+  use slick_hydrostatic_split, only: rest_state
   implicit none
   private
   public :: rate_set, start_scheme, evaluate_kernels, renormalise_density
@@ -348,7 +349,7 @@ contains
         rates%acceleration(a, :) = rates%force(a, :) + rates%pressure_force(a, :)
       end if
       rates%acceleration(a, dims) = rates%acceleration(a, dims) - gravity
-      if (model%split_depth > 0.0_dp) rates%acceleration(a, dims) = &
+      if (model%split%depth > 0.0_dp) rates%acceleration(a, dims) = &
         rates%acceleration(a, dims) + rates%rest_weight(a) / particles%density(a)
       ! Eq. 5: dh/dt = -(1/n_d) (h/rho) d rho/dt.
       if (model%variable_smoothing) then
@@ -420,49 +421,6 @@ contains
       / real(ring_length(real(particles%pos(a, 1), dp) - model%axis_x), wp)
   end function meridian_mass
 
-  !> The hydrostatic split at height y: the water's pressure at rest P_s (Pa), which the
-  !> pressure sums leave out, and the weight rho_s w g (N/m3) whose balance it carries,
-  !> added to each particle instead. With the whole hydrostatic pressure in the sums, a
-  !> particle's buoyancy is the sum's error on that pressure times the particles'
-  !> disorder, which at the circular slick's axis was twice the buoyancy itself
-  !> (docs/circular.md); split off, it is exact wherever the particles lie.
-  !>
-  !> The split's share w of the gradient is a smoothstep in the depth d below the level,
-  !> from 0 at D/3 to 1 at D (D = split_depth): split up to the level, the surface oil
-  !> expanded. P_s is the Tait fluid at rest, dP/dd = rho(P) w g_rest: with d_w the
-  !> integral of w over the depth, X = 1 + (1 - 1/gamma) rho0 g_rest d_w / B gives
-  !> rho_s = rho0 X^(1/(gamma-1)) and P_s = B (X rho_s/rho0 - 1), one power for both
-  !> (gamma = 1: rho_s = rho0 exp(rho0 g_rest d_w / B), P_s = B (rho_s/rho0 - 1)).
-  !> g_rest, the gravity under which the lattice at rest balances the sums
-  !> (slick_scene::rest_gravity), with g in the weight: the sum of the rest, M times
-  !> (rho - rho_s w) g_rest on the lattice, and the weight add up to rho g, so the fluid
-  !> at rest starts in balance as without the split.
-  pure subroutine rest_state(model, y, pressure, weight)
-    type(sph_model), intent(in) :: model
-    real(dp), intent(in) :: y
-    real(wp), intent(out) :: pressure, weight
-    real(dp) :: depth, top, t, share, carried, x, relative
-    depth = model%split_level - y
-    top = model%split_depth / 3.0_dp
-    pressure = 0.0_wp
-    weight = 0.0_wp
-    if (depth <= top) return
-    t = min((depth - top) / (model%split_depth - top), 1.0_dp)
-    share = t * t * (3.0_dp - 2.0_dp * t)
-    carried = (model%split_depth - top) * (t**3 - 0.5_dp * t**4) &
-              + max(depth - model%split_depth, 0.0_dp)
-    if (model%split_gamma == 1.0_dp) then
-      relative = exp(model%split_rest_density * model%rest_gravity * carried / model%split_b)
-      x = 1.0_dp
-    else
-      x = 1.0_dp + (1.0_dp - 1.0_dp / model%split_gamma) * model%split_rest_density &
-          * model%rest_gravity * carried / model%split_b
-      relative = x**(1.0_dp / (model%split_gamma - 1.0_dp))
-    end if
-    pressure = real(model%split_b * (x * relative - 1.0_dp), wp)
-    weight = real(model%split_rest_density * relative * share * model%gravity, wp)
-  end subroutine rest_state
-
   !> Inside a parallel region: compute once per particle what every pair of it would
   !> otherwise recompute (P/rho^2, the volume m/rho, the viscosities), and clear the sums.
   !> Fixed particles keep their density, so theirs are computed once: with still water
@@ -511,7 +469,7 @@ contains
       else
         rates%volume(a) = particles%mass(a) / particles%density(a)
       end if
-      if (model%split_depth > 0.0_dp) call rest_state(model, &
+      if (model%split%depth > 0.0_dp) call rest_state(model%split, &
         real(particles%pos(a, dims), dp), rates%rest_pressure(a), rates%rest_weight(a))
       rates%pressure_over_rho2(a) = (particles%pressure(a) - rates%rest_pressure(a)) &
                                     / particles%density(a)**2

@@ -2,6 +2,7 @@
 !> the time loop; the materials are in the phase table (slick_phases).
 module slick_model
   use slick_kinds, only: dp, wp, dims
+  use slick_hydrostatic_split, only: rest_column
   implicit none
   private
   public :: sph_model
@@ -18,13 +19,9 @@ module slick_model
     !> m/s2, the pressure gradient per unit density of the fluid at rest under the model's
     !> pressure sum: gravity over the lattice's kernel moment (slick_scene::rest_gravity)
     real(dp) :: rest_gravity = 9.81_dp
-    !> The hydrostatic split (&sph hydrostatic_split): below split_depth under the water
-    !> level split_level, the water's pressure at rest (its Tait EOS under rest_gravity)
-    !> is taken out of the pressure sums and its gradient added to each particle
-    !> (slick_equations::rest_state); 0 = none.
-    real(dp) :: split_depth = 0.0_dp          !< m
-    real(dp) :: split_level = 0.0_dp          !< m, y of the water level
-    real(dp) :: split_rest_density = 1000.0_dp, split_b = 1.0_dp, split_gamma = 7.0_dp
+    !> The hydrostatic split (&sph hydrostatic_split): the water's rest state, tabulated in
+    !> depth; its depth 0 = none.
+    type(rest_column) :: split
     logical :: cspm_gradient = .true.         !< divide the pressure term by the moments
     logical :: laminar_viscosity = .true.     !< the viscous term of Eq. 2
     logical :: variable_smoothing = .true.    !< Eq. 5

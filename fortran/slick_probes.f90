@@ -17,11 +17,12 @@ module slick_probes
   use slick_boundary, only: make_planes, plane_set, collide_with_planes
   use slick_particles, only: particle_set, allocate_particles
   use slick_model, only: sph_model
-  use slick_scene, only: build_model, build_phases
+  use slick_scene, only: build_model, build_phases, split_water_of
   use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
                              equation_of_state, compute_rates
   use slick_threads, only: automatic_thread_count
   use slick_axis, only: place_images, mirror_images, split_rings
+  use slick_hydrostatic_split, only: rest_state, exact_rest_state
   implicit none
 
 contains
@@ -154,8 +155,8 @@ contains
     call read_case(path, path, case, code, message)
     status = code
     if (code /= status_ok) return
-    model = build_model(case)
     phases = build_phases(case)
+    model = build_model(case, phases)
     if (any(phase < 1 .or. phase > phases%count) .or. any(phase(2:) < phase(:n - 1)) .or. &
         phase(1) /= 1) then
       status = status_bad_value
@@ -205,6 +206,41 @@ contains
     ay(1:m) = rates%acceleration(:, 2)
     dh(1:m) = rates%smoothing_length
   end subroutine sph_rates
+
+  !> The hydrostatic split of a case file at heights y (m): P_s (Pa) and the weight
+  !> (N/m3) from the time loop's table, and the same in closed form.
+  subroutine split_rest_state(path, n, y, pressure, weight, exact_pressure, exact_weight, &
+                              status, message)
+    character(len=*), intent(in) :: path
+    integer(c_int), intent(in) :: n
+    real(c_double), intent(in) :: y(n)
+    real(c_double), intent(out) :: pressure(n), weight(n), exact_pressure(n), exact_weight(n)
+    integer(c_int), intent(out) :: status
+    character(len=512), intent(out) :: message
+    type(case_config) :: case
+    type(sph_model) :: model
+    type(phase_table) :: phases
+    real(wp) :: p, w
+    integer :: code, k
+    pressure = 0.0_dp; weight = 0.0_dp; exact_pressure = 0.0_dp; exact_weight = 0.0_dp
+    call read_case(path, path, case, code, message)
+    status = code
+    if (code /= status_ok) return
+    phases = build_phases(case)
+    model = build_model(case, phases)
+    if (model%split%depth <= 0.0_dp) then
+      status = status_bad_value
+      message = 'split_rest_state: the case has no hydrostatic split'
+      return
+    end if
+    do k = 1, n
+      call rest_state(model%split, real(y(k), dp), p, w)
+      pressure(k) = p
+      weight(k) = w
+      call exact_rest_state(split_water_of(case, phases), model%split%level - real(y(k), dp), &
+                            exact_pressure(k), exact_weight(k))
+    end do
+  end subroutine split_rest_state
 
   !> The threads a run takes when nobody chose (slick_threads).
   subroutine thread_count(processors, busy, particles, threads)

@@ -12,15 +12,21 @@ module slick_scene
   use slick_axis, only: ring_length
   use slick_equations, only: tait_density, tait_sound_speed, tait_pressure, tait_hydrostatic
   use slick_kernels, only: kernel_id, kernel_support_factor, lattice_moment
+  use slick_hydrostatic_split, only: split_water, tabulate_rest_column
   implicit none
   private
   public :: build_model, build_phases, build_particles, build_planes, lattice_counts
-  public :: column_base, wall_layers, park_distance
+  public :: column_base, wall_layers, park_distance, split_water_of
+
+  !> The phase of moving water, whose rest state the hydrostatic split takes off.
+  character(len=*), parameter :: moving_water = 'water'
 
 contains
 
-  pure function build_model(case) result(model)
+  !> The model of `case`, whose phase table is `phases`.
+  pure function build_model(case, phases) result(model)
     type(case_config), intent(in) :: case
+    type(phase_table), intent(in) :: phases
     type(sph_model) :: model
     model%kernel = kernel_id(case%sph%kernel)
     model%av_alpha = real(case%sph%av_alpha, wp)
@@ -31,13 +37,9 @@ contains
     model%moment_floor = real(case%sph%cspm_moment_floor, wp)
     model%density_diffusion = real(case%sph%density_diffusion, wp)
     model%interface_diffusion = real(case%sph%interface_diffusion, wp)
-    if (case%sph%hydrostatic_split > 0.0_dp) then
-      model%split_depth = case%sph%hydrostatic_split
-      model%split_level = water_level(case)
-      model%split_rest_density = case%fluid%water_density
-      model%split_b = case%sph%eos_b
-      model%split_gamma = case%sph%eos_gamma
-    end if
+    if (case%sph%hydrostatic_split > 0.0_dp) model%split = tabulate_rest_column( &
+      split_water_of(case, phases), water_level(case), &
+      -(wall_layers(case) + 1) * case%scene%particle_spacing)
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))
@@ -49,6 +51,19 @@ contains
     if (model%axisymmetric) model%axis_park = real(park_distance(case), wp)
     if (model%axisymmetric) model%axis_split_area = real(2.0_dp * case%scene%particle_spacing**2, wp)
   end function build_model
+
+  !> What the hydrostatic split of `case` takes off: its depth, the moving water's row of
+  !> `phases` and the gravities.
+  pure function split_water_of(case, phases) result(water)
+    type(case_config), intent(in) :: case
+    type(phase_table), intent(in) :: phases
+    type(split_water) :: water
+    integer :: w
+    w = findloc(phases%name(1:phases%count), moving_water, 1)
+    water = split_water(depth=case%sph%hydrostatic_split, rest_density=phases%rest_density(w), &
+                        b=phases%eos_b(w), gamma=phases%eos_gamma(w), &
+                        rest_gravity=rest_gravity(case), gravity=effective_gravity(case))
+  end function split_water_of
 
   !> The pressure gradient per unit density (m/s2) that holds a fluid at rest on the
   !> lattice under the case's pressure sum. The symmetric sum over the lattice is its
@@ -77,7 +92,7 @@ contains
         call add_phase(phases, 'still_water', .false., f%water_density, p%eos_b, &
                        p%eos_gamma, f%water_viscosity)
       case ('moving')
-        call add_phase(phases, 'water', .true., f%water_density, p%eos_b, p%eos_gamma, &
+        call add_phase(phases, moving_water, .true., f%water_density, p%eos_b, p%eos_gamma, &
                        f%water_viscosity)
         call add_phase(phases, 'wall', .false., f%water_density, p%eos_b, p%eos_gamma, &
                        f%water_viscosity, fixed_as=interaction_wall)

@@ -111,8 +111,8 @@ contains
     echo = case%output%progress
     call system_clock(clock_start, clock_rate)
 
-    state%model = build_model(case)
     state%phases = build_phases(case)
+    state%model = build_model(case, state%phases)
     state%planes = build_planes(case)
     call build_particles(case, state%phases, state%particles)
     call threads_for_run(state%particles%moving, record%threads, record%threads_chosen_by)

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import CASES, run_executable, start_and_end, write_case
+from conftest import CASES, FIELD_EPSILON, run_executable, start_and_end, write_case
 import pyslick
 
 
@@ -258,3 +258,38 @@ def test_the_hydrostatic_split_buoys_oil_exactly_wherever_the_particles_lie(prob
     column, _ = split_column(depth, 1e-9, b, gamma, g_rest)
     _, ay_sums, _ = rates(0.0, column)
     assert abs(np.mean(ay_sums[oil]) - buoyancy) > 0.2 * buoyancy
+
+
+@pytest.mark.parametrize("gamma", [7.0, 1.0])
+def test_the_split_s_table_is_its_closed_form_to_round_off(probes, precision, tmp_path,
+                                                            gamma):
+    # The time loop reads the split's rest state from a cubic Hermite table in depth; here
+    # it is held against the closed form at 40,000 heights from above the blend to the
+    # lowest wall particle, and the closed form against the RK4 column at 400 of them. The table's nodes take in
+    # the blend's ends, where w's derivatives jump, so it is smooth between them.
+    from sph_reference import lattice_moment, wendland_c2
+
+    case = write_case(tmp_path, SPLIT_CASE.format(split=0.6).replace(
+        "eos_b = 2.0e4,", f"eos_b = 2.0e4, eos_gamma = {gamma},"))
+    y = np.linspace(-0.06, 1.25, 40001)
+    pressure, weight, exact_pressure, exact_weight, status, message = \
+        probes.split_rest_state(str(case), y)
+    assert status == 0, message
+    depth = 1.2 - y
+    assert np.all(pressure[depth <= 0.2] == 0) and np.all(weight[depth <= 0.2] == 0)
+    # The table is made and read in double precision and returned in the fields' kind.
+    tolerance = max(1e-11, 2 * FIELD_EPSILON[precision])
+    assert np.max(np.abs(pressure - exact_pressure)) < tolerance * exact_pressure.max()
+    assert np.max(np.abs(weight - exact_weight)) < tolerance * exact_weight.max()
+    g_rest = 9.81 / lattice_moment(1.3, wendland_c2)
+    every = slice(None, None, 100)
+    column, share = split_column(depth[every], 0.6, 2.0e4, gamma, g_rest)
+    assert np.allclose(exact_pressure[every], column, rtol=1e-9, atol=1e-9)
+    rho_s = 1000.0 * (1 + column / 2.0e4) ** (1 / gamma)
+    assert np.allclose(exact_weight[every], rho_s * share * 9.81, rtol=1e-9, atol=1e-9)
+
+
+def test_a_case_without_the_split_has_no_rest_state(probes, tmp_path):
+    case = write_case(tmp_path, SPLIT_CASE.format(split=0.0))
+    *_, status, message = probes.split_rest_state(str(case), np.zeros(3))
+    assert status != 0 and b"no hydrostatic split" in message
