@@ -17,10 +17,10 @@
 !> the fluid at rest starts in balance as without the split.
 !>
 !> Every particle needs P_s and the weight at its height every step, and the closed form
-!> takes a power, a third of the split's cost, so the time loop reads them from a table in
-!> depth built once: cubic Hermite, on nodes that include D/3 and D (where w's
-!> derivatives jump), with the exact slopes, down past the lowest particle (beyond it,
-!> where no particle of a sound run goes, the last node's tangent).
+!> takes a power, about half the split's cost (docs/performance.md), so the time loop
+!> reads them from a table in depth built once: cubic Hermite, on nodes that include D/3
+!> and D (where w's derivatives jump), with the exact slopes, down past the lowest
+!> particle (beyond it, where no particle of a sound run goes, the last node's tangent).
 module slick_hydrostatic_split
   use slick_kinds, only: dp, wp
   implicit none

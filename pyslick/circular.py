@@ -615,9 +615,8 @@ def _convergence(results: dict[str, Result]) -> list[str]:
                       f"value {limit:.3f} m, the finest run {100 * (e[2] / limit - 1):+.1f} % "
                       "off it."]
             if order < 1:
-                lines[-1] += (" An order below one, the scheme's lowest, says the runs are "
-                              "not yet in the asymptotic range: the value is an estimate, "
-                              "not a bound.")
+                lines[-1] += (" An order below one says the runs are not yet in the "
+                              "asymptotic range: the value is an estimate, not a bound.")
             lines.append("")
             if t == 5.0:
                 lines += _time_against_error(results, limit)
