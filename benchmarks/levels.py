@@ -10,6 +10,7 @@ front's mean Froude number over 2-5 t_f; writes the table to benchmarks/levels.j
     python benchmarks/levels.py                      # dx 0.02 m, 3 levels, 5 t_f (~30 min)
     python benchmarks/levels.py --dx 0.04 --levels 2 --threads 2
     python benchmarks/levels.py --reuse              # the runs already in runs/levels-*
+    python benchmarks/levels.py --same-step          # the levels at the uniform run's step
 
 Runs go to runs/levels-<dx>-<levels>[-far<depth>]/ under the working directory; with
 --reuse a completed run there is read, not rerun (whatever build made it: remove a run's
@@ -39,10 +40,13 @@ T_F = (1, 2, 3, 4, 5)
 
 
 def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: bool,
-        far: float | None = None, near: float | None = None):
-    """One run of the floating slick; its Result."""
+        far: float | None = None, near: float | None = None,
+        time_step: float | None = None):
+    """One run of the floating slick; its Result. `time_step` (s) fixes the step (by
+    default from the case's CFL, force and viscous limits)."""
     name = (f"levels-{dx:g}-{levels}" + (f"-near{near:g}" if near and levels > 1 else "")
-            + (f"-far{far:g}" if far and levels > 1 else ""))
+            + (f"-far{far:g}" if far and levels > 1 else "")
+            + (f"-dt{time_step:.6e}" if time_step else ""))
     directory = root / name
     if reuse:
         try:
@@ -59,6 +63,8 @@ def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: boo
     extra = {"far_level_depth": far} if far and levels > 1 else {}
     if near and levels > 1:
         extra["level_depth"] = near
+    if time_step:
+        extra["time_step"] = time_step
     return pyslick.run(case, quiet=True, threads=threads, particle_spacing=dx,
                        water_levels=levels, hydrostatic_split=SPLIT,
                        end_time=round(end * t_f, 3), run_name=name, output_root=str(root),
@@ -97,15 +103,20 @@ def main() -> None:
     parser.add_argument("--end", type=float, default=5.0, help="end, in t_f")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--reuse", action="store_true")
+    parser.add_argument("--same-step", action="store_true",
+                        help="the run in levels takes the uniform run's time step, so that "
+                             "only the layout differs (by default each its own CFL limit)")
     parser.add_argument("--output", type=Path, default=ROOT / "benchmarks" / "levels.json")
     args = parser.parse_args()
     root = Path("runs")
-    uniform = measures(run(args.dx, 1, args.end, args.threads, root, args.reuse))
+    uniform_run = run(args.dx, 1, args.end, args.threads, root, args.reuse)
+    uniform = measures(uniform_run)
+    step = uniform_run.summary["time_step_s"] if args.same_step else None
     levels = measures(run(args.dx, args.levels, args.end, args.threads, root, args.reuse,
-                          args.far, args.near))
+                          args.far, args.near, step))
     table = {"dx_m": args.dx, "levels": args.levels, "level_depth_m": args.near,
              "far_level_depth_m": args.far,
-             "end_t_f": args.end,
+             "end_t_f": args.end, "same_time_step": args.same_step,
              "hydrostatic_split_m": SPLIT, "uniform": uniform, "in_levels": levels,
              "speed_up": uniform["loop_time_s"] / levels["loop_time_s"]}
     print(f"| | uniform dx {args.dx:g} m | {args.levels} levels | change |")
@@ -119,8 +130,8 @@ def main() -> None:
         if other is not None:
             print(f"| extent at {k} t_f (m) | {value:.3f} | {other:.3f} | "
                   f"{(other / value - 1) * 100:+.1f} % |")
-    # The runs' steps differ (each from its CFL limit): the levels' extent at the uniform
-    # run's stored times, linear between its own rows.
+    # Unless --same-step, the runs' steps differ (each from its CFL limit): the levels'
+    # extent at the uniform run's stored times, linear between its own rows.
     times = np.array(uniform["time_s"])
     times = times[times <= levels["time_s"][-1]]
     change = np.abs(np.interp(times, levels["time_s"], levels["extent_interpolated_m"])

@@ -26,7 +26,7 @@ module slick_checkpoint
   public :: write_checkpoint, read_checkpoint, case_fingerprint, checkpoint_file
 
   character(len=*), parameter :: checkpoint_file = 'checkpoint.bin'
-  character(len=*), parameter :: magic = 'pyslick checkpoint v3'
+  character(len=*), parameter :: magic = 'pyslick checkpoint v4'
   integer, parameter :: precision_length = 8
 
 contains
@@ -85,7 +85,7 @@ contains
       associate (p => state%particles, pairs => state%pairs)
         write (unit, iostat=ios, iomsg=io_message) magic, precision, len(fingerprint), &
           fingerprint, p%count, p%moving, p%first, p%last, state%step, state%collisions, &
-          size(series, 1), &
+          state%splits, state%merges, state%merge_energy_lost, size(series, 1), &
           size(series, 2), state%time_step
         if (ios == 0) call write_fields(unit, p, ios, io_message)
         if (ios == 0) write (unit, iostat=ios, iomsg=io_message) pairs%bands, pairs%builds, &
@@ -152,7 +152,7 @@ contains
     end if
     allocate (character(len=length) :: stored)
     read (unit, iostat=ios) stored, count, moving, first, last, state%step, state%collisions, &
-      rows, columns, time_step
+      state%splits, state%merges, state%merge_energy_lost, rows, columns, time_step
     if (ios /= 0) then
       call refuse('it is damaged (too short)')
       return
@@ -163,9 +163,9 @@ contains
                   'result, or the solver_digest of summary.json does); remove it or start afresh')
       return
     end if
-    ! A run that split particles (the circular slick's rings, levels of resolution) holds
-    ! more than its scene was built with: room for them, phase by phase.
-    if (count > state%particles%count .and. all(last - first >= -1) .and. &
+    ! A run that split or merged particles (the circular slick's rings, levels of
+    ! resolution) holds other than its scene was built with: room for them, phase by phase.
+    if (count /= state%particles%count .and. all(last - first >= -1) .and. &
         sum(last - first + 1) == count) call grow_to_stored()
     if (count /= state%particles%count .or. moving /= state%particles%moving .or. &
         time_step /= state%time_step .or. rows < 1 .or. columns /= size(series, 2)) then

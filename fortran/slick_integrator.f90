@@ -10,7 +10,7 @@ module slick_integrator
                              equation_of_state, compute_rates
   use slick_boundary, only: plane_set, collide_particle
   use slick_axis, only: place_images, mirror_images, split_rings
-  use slick_refinement, only: level_map, refine_particles
+  use slick_refinement, only: level_map, refine_particles, coarsen_particles
   implicit none
   private
   public :: solver_state, integrator_euler, integrator_symplectic_euler, integrator_leapfrog
@@ -45,6 +45,10 @@ module slick_integrator
     real(wp) :: skin = 0.0_wp            !< m, margin of the neighbour list
     integer :: step = 0                  !< steps taken
     integer :: collisions = 0            !< particle-plane impacts so far
+    !> The levels' splits and merges so far (particles split, particles made by a
+    !> merge) and the kinetic energy the merges took (J, per m of section in 2D).
+    integer :: splits = 0, merges = 0
+    real(dp) :: merge_energy_lost = 0.0_dp
     !> The phase of the circular slick's axis images (0 without it), and whether its
     !> slots ran short at the last build of the neighbour list.
     integer :: axis_images = 0
@@ -74,6 +78,9 @@ contains
     if (state%integrator == integrator_leapfrog) call allocate_half_steps(state%particles)
     state%step = 0
     state%collisions = 0
+    state%splits = 0
+    state%merges = 0
+    state%merge_energy_lost = 0.0_dp
     state%axis_images = phase_acting_as(state%phases, interaction_axis)
   end subroutine start_solver
 
@@ -93,7 +100,8 @@ contains
     type(solver_state), intent(inout) :: state
     logical, intent(in) :: renormalise
     logical :: enough
-    integer :: splits
+    integer :: splits, merges
+    real(dp) :: energy_lost
     associate (p => state%particles, images => state%axis_images)
       if (images > 0) call mirror_images(p, images, state%model%axis_x)
       state%support = real(kernel_support_factor, wp) * p%smoothing_length
@@ -101,7 +109,12 @@ contains
         if (state%levels%levels > 1) then
           call refine_particles(p, state%phases%count, moving_phase_count(state%phases), &
                                 state%levels, splits)
-          if (splits > 0) then
+          call coarsen_particles(p, state%phases%count, moving_phase_count(state%phases), &
+                                 state%levels, merges, energy_lost)
+          state%splits = state%splits + splits
+          state%merges = state%merges + merges
+          state%merge_energy_lost = state%merge_energy_lost + energy_lost
+          if (splits + merges > 0) then
             call fit_work_space(state)
             state%support = real(kernel_support_factor, wp) * p%smoothing_length
           end if

@@ -25,7 +25,7 @@ module slick_probes
                              equation_of_state, compute_rates
   use slick_threads, only: automatic_thread_count
   use slick_axis, only: place_images, mirror_images, split_rings
-  use slick_refinement, only: level_map, refine_particles
+  use slick_refinement, only: level_map, refine_particles, coarsen_particles
   use slick_hydrostatic_split, only: split_water, rest_state, exact_rest_state
   implicit none
 
@@ -329,26 +329,30 @@ contains
     id = particles%id
   end subroutine field_remap
 
-  !> The levels' splitting (slick_refinement): water particles (phase 1) at (x, y) with
-  !> velocities, masses, h and levels, the finest spacing `spacing`, and levels whose
-  !> floors are `floor_height` (m, coarsest last, 0); those above their level's band
-  !> are split. Returns the grown set's positions, velocities, masses, h, levels and
-  !> ids (room for 4n).
-  subroutine level_split(n, x, y, vx, vy, mass, smoothing_length, level, spacing, levels, &
-                         floor_height, grown, gx, gy, gvx, gvy, gmass, gh, glevel, gid)
-    integer(c_int), intent(in) :: n, levels, level(n)
-    real(c_double), intent(in) :: x(n), y(n), vx(n), vy(n), mass(n), smoothing_length(n), &
-                                  spacing, floor_height(levels)
-    integer(c_int), intent(out) :: grown, glevel(4 * n), gid(4 * n)
+  !> The levels' splitting or, with `coarsen`, merging (slick_refinement) of water
+  !> particles (phase 1) at (x, y) with velocities, masses, densities, h and levels, the
+  !> finest spacing `spacing`, and levels whose floors are `floor_height` (m, coarsest
+  !> last, 0): those above their level's band are split, or those below it merged 4 at a
+  !> time. Returns the particles after it (`count` of them, room for 4n: positions,
+  !> velocities, masses, densities, h, levels and ids), the merges and the kinetic
+  !> energy they took (J per m).
+  subroutine level_change(n, x, y, vx, vy, mass, density, smoothing_length, level, spacing, &
+                          levels, floor_height, coarsen, count, gx, gy, gvx, gvy, gmass, &
+                          gdensity, gh, glevel, gid, merges, energy_lost)
+    integer(c_int), intent(in) :: n, levels, level(n), coarsen
+    real(c_double), intent(in) :: x(n), y(n), vx(n), vy(n), mass(n), density(n), &
+                                  smoothing_length(n), spacing, floor_height(levels)
+    integer(c_int), intent(out) :: count, glevel(4 * n), gid(4 * n), merges
     real(c_double), intent(out) :: gx(4 * n), gy(4 * n), gvx(4 * n), gvy(4 * n), &
-                                   gmass(4 * n), gh(4 * n)
+                                   gmass(4 * n), gdensity(4 * n), gh(4 * n), energy_lost
     type(particle_set) :: particles
     type(level_map) :: map
-    integer :: splits, m
+    integer :: changes, m
+    real(dp) :: lost
     call allocate_particles(particles, [int(n)], 1)
     particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
     particles%vel(:, 1) = real(vx, wp); particles%vel(:, 2) = real(vy, wp)
-    particles%mass = real(mass, wp); particles%density = 1000.0_wp
+    particles%mass = real(mass, wp); particles%density = real(density, wp)
     particles%smoothing_length = real(smoothing_length, wp)
     particles%level = int(level)
     map%levels = int(levels)
@@ -357,14 +361,23 @@ contains
     allocate (map%floor_height(0:levels - 1, 2))
     map%floor_height(:, 1) = real(floor_height, dp)
     map%floor_height(:, 2) = real(floor_height, dp)
-    call refine_particles(particles, 1, 1, map, splits)
-    grown = particles%count
-    gx = 0; gy = 0; gvx = 0; gvy = 0; gmass = 0; gh = 0; glevel = 0; gid = 0
+    merges = 0
+    energy_lost = 0
+    if (coarsen /= 0) then
+      call coarsen_particles(particles, 1, 1, map, changes, lost)
+      merges = changes
+      energy_lost = lost
+    else
+      call refine_particles(particles, 1, 1, map, changes)
+    end if
+    count = particles%count
+    gx = 0; gy = 0; gvx = 0; gvy = 0; gmass = 0; gdensity = 0; gh = 0; glevel = 0; gid = 0
     m = particles%count
     gx(1:m) = particles%pos(:, 1); gy(1:m) = particles%pos(:, 2)
     gvx(1:m) = particles%vel(:, 1); gvy(1:m) = particles%vel(:, 2)
-    gmass(1:m) = particles%mass; gh(1:m) = particles%smoothing_length
+    gmass(1:m) = particles%mass; gdensity(1:m) = particles%density
+    gh(1:m) = particles%smoothing_length
     glevel(1:m) = particles%level; gid(1:m) = particles%id
-  end subroutine level_split
+  end subroutine level_change
 
 end module slick_probes

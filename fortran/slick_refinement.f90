@@ -14,6 +14,16 @@
 !> halved, and its mother's velocity, density and pressure. Mass and momentum are kept
 !> exactly (to round-off), and so is the kinetic energy.
 !>
+!> A particle found below its band (water that sinks away from the slick) is merged with
+!> the 2^dims - 1 nearest particles of its level that are below their bands too, into
+!> one particle of the next coarser level (Vacondio et al. 2016's coalescing, 2^dims
+!> at a time so that the merged particle has the coarser level's mass): mass, momentum
+!> and volume kept, the merged particle at the group's centre of mass with its
+!> momentum's velocity, h twice the group's mass-weighted mean. The kinetic energy of
+!> the members' motion about that mean is lost, and counted. A particle merges only
+!> where one coarse spacing up and to either side is still below its band, so that a
+!> merge is never undone by the next split.
+!>
 !> `split_particles` is the splitting's layout, shared with the circular slick's rings
 !> (slick_axis): the copies of a split particle stand at the end of its phase's range
 !> and take new ids; the caller then makes each copy the daughter it is.
@@ -23,7 +33,7 @@ module slick_refinement
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
-  public :: refine_particles
+  public :: refine_particles, coarsen_particles
 
   !> Where each level belongs: a particle of phase `phase` at (x, y) belongs to level k
   !> where floor(k) <= y < floor(k - 1), the floors those of the column's region
@@ -137,5 +147,208 @@ contains
       particles%level(k) = particles%level(k) - 1
     end do
   end subroutine refine_particles
+
+  !> Merge the moving particles of the map's phase that stand below their level's band,
+  !> 2^dims at a time, each into one particle of the next coarser level (the module's
+  !> head tells how). `merges` counts the particles made (each from 2^dims);
+  !> `energy_lost` is the kinetic energy the merges took (J, per m of section in 2D).
+  !> Groups form in the particles' order, so the result is the same for any thread count.
+  subroutine coarsen_particles(particles, phases, moving_phases, map, merges, energy_lost)
+    type(particle_set), intent(inout) :: particles
+    integer, intent(in) :: phases, moving_phases
+    type(level_map), intent(in) :: map
+    integer, intent(out) :: merges
+    real(dp), intent(out) :: energy_lost
+    logical :: candidate(particles%moving), removed(particles%count)
+    integer, allocatable :: groups(:, :), source(:)
+    integer :: level, counts(phases), p, a, k, g
+    merges = 0
+    energy_lost = 0.0_dp
+    do a = 1, particles%moving
+      candidate(a) = particles%phase(a) == map%phase .and. particles%level(a) < map%levels - 1
+      if (candidate(a)) candidate(a) = below_band(map, real(particles%pos(a, 1), dp), &
+        real(particles%pos(a, dims), dp), particles%level(a))
+    end do
+    if (count(candidate) < 2**dims) return
+    removed = .false.
+    do level = 0, map%levels - 2
+      call group_level(particles, map, candidate .and. particles%level(1:particles%moving) &
+                       == level, level, groups)
+      do g = 1, size(groups, 2)
+        call merge_group(groups(:, g))
+        removed(groups(2:, g)) = .true.
+      end do
+      merges = merges + size(groups, 2)
+    end do
+    if (merges == 0) return
+    allocate (source(particles%count - count(removed)))
+    k = 0
+    do p = 1, phases
+      counts(p) = count(.not. removed(particles%first(p):particles%last(p)))
+      do a = particles%first(p), particles%last(p)
+        if (removed(a)) cycle
+        k = k + 1
+        source(k) = a
+      end do
+    end do
+    call remap_particles(particles, counts, moving_phases, source)
+
+  contains
+
+    !> Put the group's merged state into its first member: mass, momentum and volume
+    !> kept, at the centre of mass, one level coarser.
+    subroutine merge_group(members)
+      integer, intent(in) :: members(:)
+      real(dp) :: mass(size(members)), volume(size(members)), total, momentum(dims)
+      integer :: d, leader
+      leader = members(1)
+      mass = real(particles%mass(members), dp)
+      total = sum(mass)
+      volume = mass / real(particles%density(members), dp)
+      energy_lost = energy_lost + 0.5_dp * sum(mass * sum(real(particles%vel(members, :), &
+                                                              dp)**2, dim=2))
+      do d = 1, dims
+        momentum(d) = sum(mass * real(particles%vel(members, d), dp))
+        particles%pos(leader, d) = real(sum(mass * real(particles%pos(members, d), dp)) &
+                                        / total, hp)
+        particles%vel(leader, d) = real(momentum(d) / total, wp)
+      end do
+      energy_lost = energy_lost - 0.5_dp * sum(momentum**2) / total
+      particles%pressure(leader) = real(sum(volume * real(particles%pressure(members), dp)) &
+                                        / sum(volume), wp)
+      particles%sound_speed(leader) = real(sum(volume &
+        * real(particles%sound_speed(members), dp)) / sum(volume), wp)
+      particles%density(leader) = real(total / sum(volume), wp)
+      particles%smoothing_length(leader) = real(2.0_dp * sum(mass &
+        * real(particles%smoothing_length(members), dp)) / total, wp)
+      particles%mass(leader) = real(total, wp)
+      particles%level(leader) = particles%level(leader) + 1
+      if (allocated(particles%vel_half)) then
+        do d = 1, dims
+          particles%vel_half(leader, d) = real(sum(mass * real(particles%vel_half(members, d), &
+                                                                 dp)) / total, wp)
+        end do
+        particles%density_half(leader) = real(total / sum(mass &
+          / real(particles%density_half(members), dp)), wp)
+        particles%smoothing_length_half(leader) = real(2.0_dp * sum(mass &
+          * real(particles%smoothing_length_half(members), dp)) / total, wp)
+      end if
+    end subroutine merge_group
+
+  end subroutine coarsen_particles
+
+  !> The groups of 2^dims particles of `level` among the moving particles marked
+  !> `eligible`: in the particles' order, each eligible particle not yet grouped with its
+  !> 2^dims - 1 nearest ungrouped eligible ones within one spacing of the next coarser
+  !> level (ties by place), where the group's centre of mass is below its band too.
+  !> groups(:, g) names the members, the first the particle that gathers them.
+  subroutine group_level(particles, map, eligible, level, groups)
+    type(particle_set), intent(in) :: particles
+    type(level_map), intent(in) :: map
+    logical, intent(in) :: eligible(:)
+    integer, intent(in) :: level
+    integer, allocatable, intent(out) :: groups(:, :)
+    integer, parameter :: group_size = 2**dims
+    logical :: free(size(eligible))
+    real(dp) :: cell, origin(dims), centre(dims), mass(group_size)
+    integer, allocatable :: head(:), next(:), cell_of(:, :), found_groups(:, :)
+    integer :: cells(dims), members(group_size), a, b, d, found, n
+    free = eligible
+    n = 0
+    allocate (found_groups(group_size, count(free) / group_size))
+    if (size(found_groups, 2) > 0) then
+      cell = level_spacing(map%spacing, level + 1)
+      do d = 1, dims
+        origin(d) = minval(real(particles%pos(1:size(free), d), dp), mask=free)
+        cells(d) = floor((maxval(real(particles%pos(1:size(free), d), dp), mask=free) &
+                          - origin(d)) / cell) + 1
+      end do
+      allocate (head(product(cells)), next(size(free)), cell_of(dims, size(free)))
+      head = 0
+      next = 0
+      do a = size(free), 1, -1
+        if (.not. free(a)) cycle
+        cell_of(:, a) = min(floor((real(particles%pos(a, :), dp) - origin) / cell), cells - 1)
+        b = flat(cell_of(:, a))
+        next(a) = head(b)
+        head(b) = a
+      end do
+      do a = 1, size(free)
+        if (.not. free(a)) cycle
+        call nearest_partners(a)
+        if (found < group_size - 1) cycle
+        members(1) = a
+        mass = real(particles%mass(members), dp)
+        do d = 1, dims
+          centre(d) = sum(mass * real(particles%pos(members, d), dp)) / sum(mass)
+        end do
+        if (.not. below_band(map, centre(1), centre(dims), level)) cycle
+        free(members) = .false.
+        n = n + 1
+        found_groups(:, n) = members
+      end do
+    end if
+    groups = found_groups(:, 1:n)
+
+  contains
+
+    !> The place in head of the cell with components c (each from 0).
+    pure integer function flat(c)
+      integer, intent(in) :: c(dims)
+      integer :: d, stride
+      flat = 1 + c(1)
+      stride = 1
+      do d = 2, dims
+        stride = stride * cells(d - 1)
+        flat = flat + stride * c(d)
+      end do
+    end function flat
+
+    !> The group_size - 1 nearest free particles to a within one cell, in order of
+    !> distance, then place, into members(2:); `found` counts them.
+    subroutine nearest_partners(a)
+      integer, intent(in) :: a
+      real(dp) :: distance(group_size - 1), r
+      integer :: c(dims), i, j, b, slot
+      found = 0
+      members(2:) = 0
+      distance = huge(1.0_dp)
+      do j = max(cell_of(dims, a) - 1, 0), min(cell_of(dims, a) + 1, cells(dims) - 1)
+        do i = max(cell_of(1, a) - 1, 0), min(cell_of(1, a) + 1, cells(1) - 1)
+          c(1) = i
+          c(dims) = j
+          b = head(flat(c))
+          do while (b > 0)
+            if (b /= a .and. free(b)) then
+              r = norm2(real(particles%pos(b, :), dp) - real(particles%pos(a, :), dp))
+              slot = count(distance < r .or. (distance == r .and. members(2:) < b)) + 1
+              if (r < cell .and. slot <= group_size - 1) then
+                distance(slot + 1:) = distance(slot:group_size - 2)
+                members(slot + 2:) = members(slot + 1:group_size - 1)
+                distance(slot) = r
+                members(slot + 1) = b
+                found = min(found + 1, group_size - 1)
+              end if
+            end if
+            b = next(b)
+          end do
+        end do
+      end do
+    end subroutine nearest_partners
+
+  end subroutine group_level
+
+  !> Whether a particle of level `level` at (x, y) stands below its band by one spacing
+  !> of the next coarser level, up and to either side: where a merge is never undone by
+  !> the next split.
+  pure logical function below_band(map, x, y, level)
+    type(level_map), intent(in) :: map
+    real(dp), intent(in) :: x, y
+    integer, intent(in) :: level
+    real(dp) :: s
+    s = level_spacing(map%spacing, level + 1)
+    below_band = min(target_level(map, x - s, y + s), target_level(map, x, y + s), &
+                     target_level(map, x + s, y + s)) > level
+  end function below_band
 
 end module slick_refinement

@@ -39,6 +39,9 @@ module slick_simulation
     integer :: steps = 0
     integer :: collisions = 0
     integer :: neighbour_builds = 0          !< how often the neighbour list was rebuilt
+    integer :: level_splits = 0              !< particles the levels split
+    integer :: level_merges = 0              !< particles the levels' merges made
+    real(dp) :: merge_energy_lost = 0.0_dp   !< J (per m in 2D), the merges' kinetic energy
     !> One row per stored step, the columns of series_names.
     real(dp), allocatable :: series(:, :)
     !> The oil's thickness profiles: rows (time s, x m, thickness m), profile_rows of them.
@@ -262,6 +265,9 @@ contains
     record%steps = state%step
     record%collisions = state%collisions
     record%neighbour_builds = state%pairs%builds
+    record%level_splits = state%splits
+    record%level_merges = state%merges
+    record%merge_energy_lost = state%merge_energy_lost
 
     ! The final profile, unless the schedule just took it.
     if (record%profile_rows == 0) then
@@ -509,7 +515,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(38)
+    type(summary_entry) :: entries(41)
     character(len=16) :: wait_policy
     integer :: last, length, found
     real(dp), allocatable :: per_level(:)
@@ -569,6 +575,9 @@ contains
     entries(38)%key = 'particles_per_level'
     write (entries(38)%value, '("[",*(i0,:,", "))') nint(per_level)
     entries(38)%value = trim(entries(38)%value)//']'
+    entries(39) = integer_entry('level_splits', record%level_splits)
+    entries(40) = integer_entry('level_merges', record%level_merges)
+    entries(41) = real_entry('merge_kinetic_energy_lost_j', record%merge_energy_lost)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

@@ -149,12 +149,9 @@ def test_a_particle_above_its_band_is_split_into_the_finer_lattice(probes):
     mass = 1000.0 * spacing**2
     vx, vy = np.array([0.1, -0.2, 0.3, 0.4]), np.array([1.0, 2.0, -3.0, 0.5])
     h = 1.3 * spacing
-    grown, gx, gy, gvx, gvy, gmass, gh, glevel, gid = probes.level_split(
-        x, y, vx, vy, mass, h, level, dx, np.array([0.5, 0.2, 0.0]))
+    grown, (gx, gy, gvx, gvy, gmass, _, gh, glevel, gid), _, _ = _change(
+        probes, x, y, vx, vy, mass, np.full(4, 1000.0), level, coarsen=False)
     assert grown == 4 + 3 + 3
-    n = grown
-    gx, gy, gvx, gvy, gmass, gh, glevel, gid = (v[:n] for v in (gx, gy, gvx, gvy, gmass, gh,
-                                                                glevel, gid))
     # Mass, momentum and kinetic energy kept exactly; centres of mass kept.
     assert gmass.sum() == pytest.approx(mass.sum(), rel=1e-14)
     for v, gv in ((vx, gvx), (vy, gvy)):
@@ -176,6 +173,129 @@ def test_a_particle_above_its_band_is_split_into_the_finer_lattice(probes):
     for k in (1, 3):
         kept = gid == k + 1
         assert kept.sum() == 1 and glevel[kept][0] == level[k] and gmass[kept][0] == mass[k]
+
+
+def _change(probes, x, y, vx, vy, mass, density, level, dx=0.02, floors=(0.5, 0.2, 0.0),
+            coarsen=True):
+    """probes.level_change: the particles after the split (or merge), their fields
+    (x, y, vx, vy, mass, density, h, level, id), the merges and the energy they took."""
+    h = 1.3 * dx * 2.0**level
+    out = probes.level_change(x, y, vx, vy, mass, density, h, level, dx, np.array(floors),
+                              int(coarsen))
+    count = out[0]
+    fields = [v[:count] for v in out[1:10]]
+    return count, fields, out[10], out[11]
+
+
+def test_four_particles_below_their_band_merge_into_one_of_the_coarser_level(probes):
+    # Four level-0 particles about a cell of the level-1 lattice, 0.3 m below level 0's
+    # floor (0.5 m), with unequal masses, densities and velocities; a fifth far from them
+    # and two more just under the floor (within one coarse spacing of it) are kept.
+    dx = 0.02
+    x = np.array([0.300, 0.321, 0.299, 0.322, 0.600, 0.900, 0.920])
+    y = np.array([0.200, 0.201, 0.219, 0.222, 0.200, 0.480, 0.480])
+    level = np.zeros(7, dtype=np.int32)
+    mass = 1000.0 * dx**2 * np.array([1.0, 1.01, 0.99, 1.02, 1.0, 1.0, 1.0])
+    density = np.array([1000.0, 1003.0, 998.0, 1001.0, 1000.0, 1000.0, 1000.0])
+    vx = np.array([0.1, 0.2, 0.3, 0.4, 0.0, 0.0, 0.0])
+    vy = np.array([1.0, -1.0, 0.5, 0.0, 0.0, 0.0, 0.0])
+    left, (gx, gy, gvx, gvy, gmass, gdensity, gh, glevel, gid), merges, lost = _change(
+        probes, x, y, vx, vy, mass, density, level)
+    assert merges == 1 and left == 4
+    assert sorted(gid.tolist()) == [1, 5, 6, 7]
+    merged = gid == 1
+    group = slice(0, 4)
+    total = mass[group].sum()
+    # Mass, momentum, volume and the centre of mass kept (to round-off).
+    assert gmass.sum() == pytest.approx(mass.sum(), rel=1e-14)
+    assert gmass[merged][0] == pytest.approx(total, rel=1e-14)
+    assert gmass[merged][0] * gvx[merged][0] == pytest.approx((mass * vx).sum(), rel=1e-14)
+    assert gmass[merged][0] * gvy[merged][0] == pytest.approx((mass * vy).sum(), rel=1e-14)
+    assert gx[merged][0] == pytest.approx(np.average(x[group], weights=mass[group]), rel=1e-14)
+    assert gy[merged][0] == pytest.approx(np.average(y[group], weights=mass[group]), rel=1e-14)
+    volume = (mass[group] / density[group]).sum()
+    assert gmass[merged][0] / gdensity[merged][0] == pytest.approx(volume, rel=1e-14)
+    assert glevel[merged][0] == 1
+    assert gh[merged][0] == pytest.approx(2 * np.average(1.3 * dx * np.ones(4),
+                                                         weights=mass[group]), rel=1e-14)
+    # What the merge took: the kinetic energy of the members' motion about their mean.
+    energy = 0.5 * (mass[group] * (vx[group]**2 + vy[group]**2)).sum()
+    kept = 0.5 * total * (gvx[merged][0]**2 + gvy[merged][0]**2)
+    assert lost == pytest.approx(energy - kept, rel=1e-12) and lost > 0
+    for k in (4, 5, 6):
+        assert glevel[gid == k + 1][0] == 0 and gmass[gid == k + 1][0] == mass[k]
+
+
+def test_a_split_particle_merged_again_is_the_particle_it_was(probes):
+    # A level-1 particle above its band is split into four; moved down 0.3 m as a block,
+    # below level 0's band, the four merge back into it.
+    dx = 0.02
+    x, y = np.array([0.3]), np.array([0.51])
+    level = np.array([1], dtype=np.int32)
+    mass = np.array([1000.0 * (2 * dx)**2])
+    grown, (gx, gy, gvx, gvy, gmass, _, _, glevel, _), _, _ = _change(
+        probes, x, y, np.array([0.2]), np.array([-0.7]), mass, np.array([1000.0]), level,
+        coarsen=False)
+    assert grown == 4
+    left, (mx, my, mvx, mvy, mmass, mdensity, mh, mlevel, mid), merges, lost = _change(
+        probes, gx[:4], gy[:4] - 0.3, gvx[:4], gvy[:4], gmass[:4], np.full(4, 1000.0),
+        glevel[:4])
+    assert (left, merges, mid[0], mlevel[0]) == (1, 1, 1, 1)
+    assert mx[0] == pytest.approx(0.3, abs=1e-15) and my[0] == pytest.approx(0.21, abs=1e-15)
+    assert (mvx[0], mvy[0]) == pytest.approx((0.2, -0.7), abs=1e-15)
+    assert mmass[0] == pytest.approx(mass[0], rel=1e-15)
+    assert mh[0] == pytest.approx(1.3 * 2 * dx, rel=1e-15)
+    assert mdensity[0] == pytest.approx(1000.0, rel=1e-15) and lost == pytest.approx(0, abs=1e-18)
+
+
+def test_particles_that_cannot_make_a_group_are_kept(probes):
+    # Three level-0 particles below the band (a group needs four) and four spread wider
+    # than one spacing of level 1: none merges.
+    dx = 0.02
+    x = np.array([0.30, 0.32, 0.30, 0.60, 0.65, 0.70, 0.75])
+    y = np.array([0.20, 0.20, 0.22, 0.20, 0.20, 0.20, 0.20])
+    level = np.zeros(7, dtype=np.int32)
+    left, fields, merges, lost = _change(probes, x, y, np.zeros(7), np.zeros(7),
+                                        1000.0 * dx**2 * np.ones(7), np.full(7, 1000.0), level)
+    assert (left, merges, lost) == (7, 0, 0.0)
+
+
+#: The floating slick at dx = 0.08 m in two levels, the finer one 0.35 m deep beyond the
+#: column: water rising under the column's edge is split (27 times by 8 t_f) and water
+#: that sinks beyond it merged (5 times, the first at 3.79 s).
+MERGING_FLOATING = dict(particle_spacing="0.08", water_levels="2, level_depth = 1.27",
+                        far_level_depth="0.35", hydrostatic_split="0.14")
+
+
+def _merging_floating(end_time: float, extra: str = "") -> str:
+    from conftest import CASES
+
+    text = (CASES / "floating_levels.nml").read_text()
+    for name, value in MERGING_FLOATING.items():
+        lines = [line for line in text.splitlines() if line.strip().startswith(name + " =")]
+        assert len(lines) == 1, name
+        text = text.replace(lines[0].split("!")[0].rstrip(), f"  {name} = {value}")
+    text = text.replace("end_time = 6.595", f"end_time = {end_time}")
+    return text.replace("profile_every = 5000", "profile_every = 500, progress = .false." + extra)
+
+
+def test_a_run_in_levels_keeps_each_phase_mass_through_its_splits_and_merges(executable,
+                                                                            tmp_path):
+    start = _run(executable, tmp_path, _merging_floating(1.0e-3), "start").particles
+    end = _run(executable, tmp_path, _merging_floating(6.595), "merging").particles
+    summary = json.loads((tmp_path / "runs" / "merging" / "summary.json").read_text())
+    assert summary["status"] == "completed"
+    assert summary["level_splits"] > 10 and summary["level_merges"] > 2
+    assert 0 < summary["merge_kinetic_energy_lost_j"] < 1.0
+    series = np.genfromtxt(tmp_path / "runs" / "merging" / "series.csv", delimiter=",",
+                           names=True)
+    fine, coarse = series["level_0_particles"], series["level_1_particles"]
+    # Each split makes four fine particles of one coarse, each merge the reverse.
+    net = summary["level_splits"] - summary["level_merges"]
+    assert (fine[-1] - fine[0], coarse[-1] - coarse[0]) == (4 * net, -net)
+    for phase in np.unique(start["phase"]):
+        assert end["mass"][end["phase"] == phase].sum() == pytest.approx(
+            start["mass"][start["phase"] == phase].sum(), rel=1e-12)
 
 
 @pytest.mark.parametrize("change, message", [
@@ -227,35 +347,29 @@ def test_the_summary_series_and_snapshots_tell_each_level(executable, tmp_path):
     assert np.all(series[:, -3:] == [816, 192, 84])
 
 
-def test_a_run_in_levels_resumes_to_the_bit_across_its_splits(executable, tmp_path):
-    # The floating slick at dx = 0.08 m in two levels, the coarse one from 0.6 m below
-    # the surface beyond the column: water rising under the column's edge is split from
-    # 1.2 s on (three splits by 1.6 s, a fourth at 2.0 s). Stopped at 1.6 s and resumed
-    # with end_time raised to 2.2 s, it gives the series and particles of a run that
-    # went straight to 2.2 s.
-    from conftest import CASES
-
-    text = (CASES / "floating_levels.nml").read_text()
-    text = (text.replace("particle_spacing = 0.02", "particle_spacing = 0.08")
-            .replace("water_levels = 3", "water_levels = 2, level_depth = 1.27")
-            .replace("far_level_depth = 0.4", "far_level_depth = 0.6")
-            .replace("profile_every = 5000", "profile_every = 500, checkpoint_every = 1000, "
-                     "progress = .false."))
-    assert "particle_spacing = 0.08" in text and "far_level_depth = 0.6" in text
-    straight = text.replace("end_time = 6.595", "end_time = 2.2").replace(
-        "&output", "&output run_name = 'straight'")
+def test_a_run_in_levels_resumes_to_the_bit_across_its_splits_and_merges(executable,
+                                                                         tmp_path):
+    # The floating slick of MERGING_FLOATING stopped at 3.7 s and resumed with end_time
+    # raised to 4.2 s (a merge at 3.79 s, a split at 4.14 s) gives the series and
+    # particles of a run that went straight to 4.2 s.
+    extra = ", checkpoint_every = 1000"
+    straight = _merging_floating(4.2, extra).replace("&output", "&output run_name = 'straight'")
     assert run_executable(executable, write_case(tmp_path, straight, "straight.nml"),
                           tmp_path).returncode == 0
-    first = write_case(tmp_path, text.replace("end_time = 6.595", "end_time = 1.6"), "split.nml")
+    first = write_case(tmp_path, _merging_floating(3.7, extra), "levels.nml")
     assert run_executable(executable, first, tmp_path).returncode == 0
-    grown = np.loadtxt(tmp_path / "runs" / "split" / "series.csv", delimiter=",", skiprows=1)
-    assert grown[-1, 6] > grown[0, 6]              # the finest level gained particles
-    again = write_case(tmp_path, text.replace("end_time = 6.595", "end_time = 2.2"), "split.nml")
+    before = json.loads((tmp_path / "runs" / "levels" / "summary.json").read_text())
+    again = write_case(tmp_path, _merging_floating(4.2, extra), "levels.nml")
     resumed = subprocess.run([str(executable), "--resume", str(again)], cwd=tmp_path,
                              capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
     for name in ("series.csv", "particles.csv"):
-        assert (tmp_path / "runs" / "split" / name).read_bytes() == \
+        assert (tmp_path / "runs" / "levels" / name).read_bytes() == \
             (tmp_path / "runs" / "straight" / name).read_bytes(), name
-    series = np.loadtxt(tmp_path / "runs" / "split" / "series.csv", delimiter=",", skiprows=1)
-    assert series[-1, 6] > grown[-1, 6]            # and it went on splitting after the resume
+    after = json.loads((tmp_path / "runs" / "levels" / "summary.json").read_text())
+    whole = json.loads((tmp_path / "runs" / "straight" / "summary.json").read_text())
+    for key in ("level_splits", "level_merges", "merge_kinetic_energy_lost_j"):
+        assert after[key] == whole[key], key
+    # It went on splitting and merging after the resume.
+    assert after["level_splits"] > before["level_splits"]
+    assert after["level_merges"] > before["level_merges"]

@@ -1,0 +1,82 @@
+"""Convergence of the floating slick in levels of resolution: the same layout of levels
+(the finest to --near m under the column and --far m beyond it, each coarser level as
+deep again below) at several finest spacings, to 5 t_f. Reports each run's moving
+particles and time loop, the extent (interpolated) at 1-5 t_f, D(t_f) and the front's
+mean Froude number over 2-5 t_f; the change from each spacing to the next finer; with
+three spacings in ratio 2 that change monotonically, the observed order and the
+Richardson value of each. Writes
+the table to benchmarks/levels_convergence.json (or --output).
+
+    python benchmarks/levels_convergence.py --dx 0.04 0.02 0.01     # ~1 h on one thread
+    python benchmarks/levels_convergence.py --dx 0.04 0.02 0.01 --reuse
+
+The runs are benchmarks/levels.py's (runs/levels-<dx>-<levels>-near<d>-far<d>/ under
+--root); with --reuse a completed run there is read, not rerun.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import levels  # noqa: E402
+from pyslick import validation  # noqa: E402
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dx", type=float, nargs="+", default=[0.04, 0.02, 0.01],
+                        help="finest spacings, m, coarsest first")
+    parser.add_argument("--levels", type=int, default=3)
+    parser.add_argument("--near", type=float, default=1.06, help="level_depth, m")
+    parser.add_argument("--far", type=float, default=0.45, help="far_level_depth, m")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--root", type=Path, default=Path("runs"))
+    parser.add_argument("--reuse", action="store_true")
+    parser.add_argument("--output", type=Path,
+                        default=ROOT / "benchmarks" / "levels_convergence.json")
+    args = parser.parse_args()
+    runs = []
+    for dx in args.dx:
+        result = levels.run(dx, args.levels, 5.0, args.threads, args.root, args.reuse,
+                            args.far, args.near)
+        row = levels.measures(result)
+        del row["time_s"], row["extent_interpolated_m"]
+        runs.append({"dx_m": dx, "status": result.status, **row})
+    quantities = {f"extent {k} t_f (m)": (lambda r, k=k: r["extent_m"].get(k)) for k in levels.T_F}
+    quantities["D(t_f) (m)"] = lambda r: r["diameter_t_f_m"]
+    quantities["front Fr, 2-5 t_f"] = lambda r: r["froude_2_5"]
+    table = {"levels": args.levels, "level_depth_m": args.near, "far_level_depth_m": args.far,
+             "hydrostatic_split_m": levels.SPLIT, "runs": runs, "orders": {}}
+    print("| | " + " | ".join(f"dx {r['dx_m']:g} m" for r in runs) + " | changes | order | "
+          "Richardson |")
+    print("|---" * (len(runs) + 4) + "|")
+    print("| moving particles | " + " | ".join(str(r["moving_particles"]) for r in runs)
+          + " | | | |")
+    print(f"| time loop (s), {args.threads} thread(s) | "
+          + " | ".join(f"{r['loop_time_s']:.0f}" for r in runs) + " | | | |")
+    for name, value in quantities.items():
+        values = [value(r) for r in runs]
+        if any(v is None for v in values):
+            continue
+        changes = [f"{(b / a - 1) * 100:+.1f} %" for a, b in zip(values, values[1:])]
+        order = richardson = None
+        # Richardson's value only where the two changes have one sign (monotone).
+        if len(values) == 3 and (values[1] - values[0]) * (values[2] - values[1]) > 0:
+            order = validation.observed_order(*values)
+            richardson = validation.richardson(*values)
+            table["orders"][name] = {"order": order, "richardson": richardson}
+        print(f"| {name} | " + " | ".join(f"{v:.4f}" for v in values) + f" | "
+              f"{', '.join(changes)} | {'' if order is None else f'{order:.2f}'} | "
+              f"{'' if richardson is None else f'{richardson:.4f}'} |")
+    args.output.write_text(json.dumps(table, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
