@@ -345,7 +345,8 @@ contains
 
     if (model%levels > 1) call couple_levels(rates%coupling, pairs, particles%level, n, &
                                              rates%volume, particles%density, &
-                                             rates%pressure_over_rho2, rates%pressure_force)
+                                             rates%pressure_over_rho2, &
+                                             particles%smoothing_length, rates%pressure_force)
 
     !$omp do schedule(static)
     do a = 1, n

@@ -10,7 +10,7 @@ module slick_integrator
                              equation_of_state, compute_rates
   use slick_boundary, only: plane_set, collide_particle
   use slick_axis, only: place_images, mirror_images, split_rings
-  use slick_refinement, only: level_map, refine_particles, coarsen_particles
+  use slick_refinement, only: level_map, refine_particles, coarsen_particles, follow_layer
   implicit none
   private
   public :: solver_state, integrator_euler, integrator_symplectic_euler, integrator_leapfrog
@@ -107,6 +107,7 @@ contains
       state%support = real(kernel_support_factor, wp) * p%smoothing_length
       if (pairs_are_stale(p%pos, state%support, state%skin, p%moving, state%pairs)) then
         if (state%levels%levels > 1) then
+          if (state%levels%layer_particles > 0) call follow_layer(state%levels, p)
           call refine_particles(p, state%phases%count, moving_phase_count(state%phases), &
                                 state%levels, splits)
           call coarsen_particles(p, state%phases%count, moving_phase_count(state%phases), &

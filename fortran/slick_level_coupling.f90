@@ -15,6 +15,12 @@
 !> consistent operators alike). It is not antisymmetric in the pair: the momentum it
 !> adds is measured (docs/validation.md).
 !>
+!> A particle at a free surface is left as it is: its partners' first moment |E_a| h_a
+!> is about 0.6 in the surface's row of a lattice (the support cut off), 0.05-0.12 where
+!> two lattices meet inside the fluid; above `surface_moment` the sum's response is the
+!> surface's own (with the correction, the oil's nose split by the layer criterion
+!> lost its surface pressure and the floating slick stopped at 1.1 s).
+!>
 !> The particles and their pairs are found at each build of the neighbour list; each
 !> such particle then sums its own pairs in a fixed order, so any thread count gives the
 !> same bits.
@@ -25,6 +31,9 @@ module slick_level_coupling
   implicit none
   private
   public :: level_coupling, couple_levels
+
+  !> |E_a| h_a above which a particle's support is cut off by a free surface.
+  real(hp), parameter :: surface_moment = 0.25_hp
 
   !> The particles with a partner of another level, and for each its pairs: the
   !> partners of particle particle(c) are entries first(c)..first(c+1)-1, each a pair's
@@ -45,15 +54,16 @@ contains
   !> while a partner closer (denser, at a higher pressure) than the mean still pushes a
   !> away as in the sum (with P_ref = P_a, the difference form, nothing did, and the
   !> particles at a boundary in flow paired up). `p_rho2` is (P - P_s)/rho^2; the first
-  !> `moving` particles move (only they are coupled: a fixed partner receives nothing).
+  !> `moving` particles move (only they are coupled: a fixed partner receives nothing);
+  !> particles at a free surface (|E_a| h_a > surface_moment) are not.
   !> Inside a parallel region: each coupled particle sums its own pairs in their order,
   !> so any thread count gives the same bits.
   subroutine couple_levels(coupling, pairs, level, moving, volume, density, p_rho2, &
-                           pressure_force)
+                           smoothing_length, pressure_force)
     type(level_coupling), intent(inout) :: coupling
     type(pair_list), intent(in) :: pairs
     integer, intent(in) :: level(:), moving
-    real(wp), intent(in) :: volume(:), density(:), p_rho2(:)
+    real(wp), intent(in) :: volume(:), density(:), p_rho2(:), smoothing_length(:)
     real(hp), intent(inout) :: pressure_force(:, :)
     integer :: c, e, k, a, b
     real(hp) :: zeroth(dims), mean(2)
@@ -74,6 +84,7 @@ contains
                                   * [real(p_rho2(b), hp) * density(b)**2, 1.0_hp]
         end associate
       end do
+      if (norm2(zeroth) * smoothing_length(a) > surface_moment) cycle
       if (mean(2) > 0.0_hp) pressure_force(a, :) = pressure_force(a, :) &
         + 2.0_hp * mean(1) / (mean(2) * density(a)) * zeroth
     end do

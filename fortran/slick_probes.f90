@@ -25,7 +25,8 @@ module slick_probes
                              equation_of_state, compute_rates
   use slick_threads, only: automatic_thread_count
   use slick_axis, only: place_images, mirror_images, split_rings
-  use slick_refinement, only: level_map, refine_particles, coarsen_particles
+  use slick_refinement, only: level_map, refine_particles, coarsen_particles, &
+                               follow_layer
   use slick_hydrostatic_split, only: split_water, rest_state, exact_rest_state
   implicit none
 
@@ -379,5 +380,38 @@ contains
     gh(1:m) = particles%smoothing_length
     glevel(1:m) = particles%level; gid(1:m) = particles%id
   end subroutine level_change
+
+  !> The layer criterion's map (slick_refinement::follow_layer) of oil particles at (x, y)
+  !> of levels `level`: level 0's spacing `spacing`, particle_spacing's level `base`, N
+  !> `layer_particles`, the water's surface at rest `surface` (m), the support's ratio to
+  !> the spacing, the slick's centre, and `bins` bins from `low` of `width` (m). Returns
+  !> each bin's level and the height above which its water takes it.
+  subroutine layer_map(n, x, y, level, spacing, base, layer_particles, surface, &
+                       support_ratio, centre, low, width, bins, bin_level, bin_floor)
+    integer(c_int), intent(in) :: n, level(n), base, layer_particles, bins
+    real(c_double), intent(in) :: x(n), y(n), spacing, surface, support_ratio, centre, low, &
+                                  width
+    integer(c_int), intent(out) :: bin_level(bins)
+    real(c_double), intent(out) :: bin_floor(bins)
+    type(particle_set) :: particles
+    type(level_map) :: map
+    call allocate_particles(particles, [int(n)], 1)
+    particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
+    particles%level = int(level)
+    map%levels = int(base) + 1
+    map%base = int(base)
+    map%spacing = real(spacing, dp)
+    map%oil_phase = 1
+    map%layer_particles = int(layer_particles)
+    map%surface = real(surface, dp)
+    map%support_ratio = real(support_ratio, dp)
+    map%centre = real(centre, dp)
+    map%layer_low = real(low, dp)
+    map%layer_width = real(width, dp)
+    allocate (map%layer_level(bins), map%layer_floor(bins))
+    call follow_layer(map, particles)
+    bin_level = map%layer_level
+    bin_floor = map%layer_floor
+  end subroutine layer_map
 
 end module slick_probes

@@ -1,12 +1,14 @@
 !> Particles of several spacings: the levels of resolution of a scene, and the splitting
 !> of a particle into smaller ones.
 !>
-!> Level k has the spacing dx 2^k (level 0 the finest, the case's particle_spacing): a
-!> particle of level k stands for a square cell of that side, its mass the cell's
-!> (rho s^dims) and its h smoothing_ratio s. Where each level belongs is a map of
-!> heights (`level_map`): the moving water is laid in bands, the finest at the top
-!> (where the oil, its interface and the free surface are) and each coarser one below
-!> the last, deeper under the column than beyond it. A particle found above its band
+!> Level k has the spacing s = finest_spacing 2^k (level 0 the finest; the scene is laid
+!> at particle_spacing, the level `base` of the map): a particle of level k stands for a
+!> square cell of that side, its mass the cell's (rho s^dims) and its h smoothing_ratio
+!> s. Where each level belongs is a map (`level_map`): the moving water is laid in bands
+!> of height, the finest at the top (where the oil, its interface and the free surface
+!> are) and each coarser one below the last, deeper under the column than beyond it;
+!> the layer criterion refines, below base, the bins in x where the oil layer is thin
+!> (`follow_layer`), its oil and the water under it. A particle found above its band
 !> (water that rises towards the slick) is split into 2^dims particles of the next
 !> finer level on the square stencil of its
 !> cell (Vacondio et al. 2013's square pattern without a centre particle: the daughters
@@ -33,20 +35,38 @@ module slick_refinement
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
-  public :: refine_particles, coarsen_particles
+  public :: refine_particles, coarsen_particles, follow_layer, oil_level
 
-  !> Where each level belongs: a particle of phase `phase` at (x, y) belongs to level k
-  !> where floor(k) <= y < floor(k - 1), the floors those of the column's region
-  !> (near_low <= x < near_high) or of the water beyond it. One level: uniform spacing,
-  !> no refinement.
+  !> Where each level belongs. Level k has the spacing `spacing` 2^k; the scene is laid
+  !> from level `base` (particle_spacing) down, the finer levels below it those the
+  !> layer criterion may refine to. A water particle at (x, y) belongs to band level k
+  !> (k >= base) where floor(k) <= y < floor(k - 1), the floors those of the column's
+  !> region (near_low <= x < near_high) or of the water beyond it; where the layer
+  !> criterion is on (layer_particles > 0), an oil particle belongs to its bin's layer
+  !> level, and a water particle above its bin's layer floor to the finer of that and
+  !> its band's. One level: uniform spacing, no refinement.
   type :: level_map
-    integer :: levels = 1
-    integer :: phase = 0                       !< the phase laid in levels
-    real(dp) :: spacing = 0.0_dp               !< m, dx: level 0's spacing
+    integer :: levels = 1                      !< levels 0..levels - 1
+    integer :: base = 0                        !< the level of particle_spacing
+    integer :: phase = 0                       !< the phase laid in levels (the water)
+    real(dp) :: spacing = 0.0_dp               !< m, level 0's spacing
     real(dp) :: near_low = 0.0_dp, near_high = 0.0_dp   !< m, the column's region in x
-    !> m above the tank bottom, (0:levels - 1, 2): each level's floor in the column's
-    !> region (1) and beyond it (2); the coarsest's is 0.
+    !> m above the tank bottom, (0:levels - 1, 2): each band level's floor in the
+    !> column's region (1) and beyond it (2); the coarsest's is 0 (levels below base
+    !> have no band).
     real(dp), allocatable :: floor_height(:, :)
+    !> The layer criterion: the oil's phase, N (0: off), the water's surface at rest
+    !> above the bottom (m), the support's ratio to the spacing, the slick's centre,
+    !> and the bins in x (from
+    !> layer_low, of layer_width, m) with each bin's level and the height (m above the
+    !> bottom) above which its water takes that level, set by follow_layer.
+    integer :: oil_phase = 0
+    integer :: layer_particles = 0
+    real(dp) :: surface = 0.0_dp, support_ratio = 0.0_dp
+    real(dp) :: centre = 0.0_dp                !< m, the slick's centre in x
+    real(dp) :: layer_low = 0.0_dp, layer_width = 1.0_dp
+    integer, allocatable :: layer_level(:)
+    real(dp), allocatable :: layer_floor(:)
   end type level_map
 
 contains
@@ -58,17 +78,97 @@ contains
     level_spacing = spacing * 2.0_dp**level
   end function level_spacing
 
-  !> The level a particle at (x, y) belongs to.
+  !> The level a water particle at (x, y) belongs to.
   pure integer function target_level(map, x, y)
     type(level_map), intent(in) :: map
     real(dp), intent(in) :: x, y
-    integer :: region
+    integer :: region, bin
     region = merge(1, 2, x >= map%near_low .and. x < map%near_high)
-    do target_level = 0, map%levels - 2
-      if (y >= map%floor_height(target_level, region)) return
-    end do
     target_level = map%levels - 1
+    do while (target_level > map%base)
+      if (y < map%floor_height(target_level - 1, region)) exit
+      target_level = target_level - 1
+    end do
+    if (map%layer_particles == 0) return
+    bin = layer_bin(map, x)
+    if (y >= map%layer_floor(bin)) target_level = min(target_level, map%layer_level(bin))
   end function target_level
+
+  !> The level an oil particle at x belongs to: its bin's layer level (base without the
+  !> layer criterion).
+  pure integer function oil_level(map, x)
+    type(level_map), intent(in) :: map
+    real(dp), intent(in) :: x
+    oil_level = map%base
+    if (map%layer_particles > 0) oil_level = map%layer_level(layer_bin(map, x))
+  end function oil_level
+
+  pure integer function layer_bin(map, x)
+    type(level_map), intent(in) :: map
+    real(dp), intent(in) :: x
+    layer_bin = min(max(floor((x - map%layer_low) / map%layer_width) + 1, 1), &
+                    size(map%layer_level))
+  end function layer_bin
+
+  !> The layer criterion's map from the oil as it stands. In each bin, the oil layer's
+  !> thickness t is the height its particles' cells span (a bin the layer only partly
+  !> covers is as thick as the layer), and its level the coarsest, from base down to 0,
+  !> with at least layer_particles of its spacing across t (base where there is no oil).
+  !> Between the centre and the oil's outermost bins no bin is coarser than one nearer
+  !> the centre, so that the refined part is the slick's outer part in one piece, its
+  !> head with it; beyond the oil each bin is at most one level coarser than the one
+  !> before. The water of a refined bin of level k takes that level down to N + 2h/s
+  !> spacings of level k + 1 below the surface at rest: below the thickest layer that
+  !> level k resolves, by a support of the coarser level; a depth set by the level
+  !> alone, so that the band does not move with each particle's step (with t in it,
+  !> the water at its floor was split and merged back and forth, and the merges took 38
+  !> J per m by 8 t_f).
+  pure subroutine follow_layer(map, particles)
+    type(level_map), intent(inout) :: map
+    type(particle_set), intent(in) :: particles
+    real(dp) :: top(size(map%layer_level)), bottom(size(map%layer_level)), half, y
+    integer :: a, b, level, centre, first, last
+    top = -huge(1.0_dp)
+    bottom = huge(1.0_dp)
+    do a = particles%first(map%oil_phase), particles%last(map%oil_phase)
+      b = layer_bin(map, real(particles%pos(a, 1), dp))
+      half = 0.5_dp * level_spacing(map%spacing, particles%level(a))
+      y = real(particles%pos(a, dims), dp)
+      top(b) = max(top(b), y + half)
+      bottom(b) = min(bottom(b), y - half)
+    end do
+    do b = 1, size(top)
+      level = map%base
+      if (top(b) > bottom(b)) then
+        do while (level > 0 .and. top(b) - bottom(b) < map%layer_particles &
+                  * level_spacing(map%spacing, level))
+          level = level - 1
+        end do
+      end if
+      map%layer_level(b) = level
+    end do
+    first = findloc(top > bottom, .true., dim=1)
+    last = findloc(top > bottom, .true., dim=1, back=.true.)
+    centre = layer_bin(map, map%centre)
+    do b = max(centre + 1, first + 1), last
+      map%layer_level(b) = min(map%layer_level(b), map%layer_level(b - 1))
+    end do
+    do b = min(centre - 1, last - 1), max(first, 1), -1
+      map%layer_level(b) = min(map%layer_level(b), map%layer_level(b + 1))
+    end do
+    do b = 2, size(top)
+      map%layer_level(b) = min(map%layer_level(b), map%layer_level(b - 1) + 1)
+    end do
+    do b = size(top) - 1, 1, -1
+      map%layer_level(b) = min(map%layer_level(b), map%layer_level(b + 1) + 1)
+    end do
+    do b = 1, size(top)
+      map%layer_floor(b) = huge(1.0_dp)
+      if (map%layer_level(b) < map%base) map%layer_floor(b) = map%surface &
+        - (map%layer_particles + map%support_ratio) &
+        * level_spacing(map%spacing, map%layer_level(b) + 1)
+    end do
+  end subroutine follow_layer
 
   !> Give each moving particle a with split(a) `copies` copies, at the end of its phase's
   !> range, in order (the moving phases are the first `moving_phases` of `phases`).
@@ -112,9 +212,10 @@ contains
     end do
   end subroutine split_particles
 
-  !> Split every moving particle of the map's phase that stands above its level's band
-  !> into the 2^dims particles of the next finer level (its cell's quarters in 2D);
-  !> `splits` counts the particles split.
+  !> Split every moving water particle that stands above its level's band or in a
+  !> finer bin of the layer criterion, and every oil particle coarser than its bin's
+  !> layer level, into the 2^dims particles of the next finer level (its cell's quarters
+  !> in 2D); `splits` counts the particles split.
   subroutine refine_particles(particles, phases, moving_phases, map, splits)
     type(particle_set), intent(inout) :: particles
     integer, intent(in) :: phases, moving_phases
@@ -125,9 +226,13 @@ contains
     integer :: a, k, d
     real(dp) :: side
     do a = 1, particles%moving
-      split(a) = particles%phase(a) == map%phase .and. particles%level(a) > &
-                 target_level(map, real(particles%pos(a, 1), dp), &
-                              real(particles%pos(a, dims), dp))
+      associate (x => real(particles%pos(a, 1), dp), y => real(particles%pos(a, dims), dp))
+        if (particles%phase(a) == map%phase) then
+          split(a) = particles%level(a) > target_level(map, x, y)
+        else
+          split(a) = particles%phase(a) == map%oil_phase .and. particles%level(a) > oil_level(map, x)
+        end if
+      end associate
     end do
     splits = count(split)
     if (splits == 0) return

@@ -3,7 +3,7 @@
 !> fixed particles under the plane, or a moving layer), the planes, and the SPH model.
 module slick_scene
   use slick_kinds, only: dp, hp, wp, dims
-  use slick_case, only: case_config, effective_gravity, draft_of, water_level
+  use slick_case, only: case_config, effective_gravity, draft_of, water_level, refinements
   use slick_model, only: sph_model
   use slick_phases, only: phase_table, add_phase, interaction_wall, interaction_symmetry, &
                           interaction_axis, moving_phase_count
@@ -41,7 +41,7 @@ contains
     if (case%sph%hydrostatic_split > 0.0_dp) model%split = tabulate_rest_column( &
       split_water_of(case, phases), water_level(case), &
       -(wall_layers(case) + 1) * bottom_spacing(case))
-    model%levels = case%scene%water_levels
+    model%levels = case%scene%water_levels + refinements(case)
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))
@@ -54,28 +54,34 @@ contains
     if (model%axisymmetric) model%axis_split_area = real(2.0_dp * case%scene%particle_spacing**2, wp)
   end function build_model
 
-  !> Where the levels of the moving water stand (slick_refinement): level k from k
+  !> Where the levels of the moving water stand (slick_refinement): particle_spacing is
+  !> level `refinements` (the layer criterion's finer levels below it), band j from j
   !> level_depth below the water level down within column_width/2 + level_depth of the
-  !> column's centre, from k far_level_depth beyond; each floor a whole number of its
+  !> column's centre, from j far_level_depth beyond; each floor a whole number of its
   !> spacings above the bottom and the column's region a whole number of the coarsest
-  !> spacings wide, so that each lattice meets the next cell to cell.
+  !> spacings wide, so that each lattice meets the next cell to cell. The layer
+  !> criterion's bins are two particle_spacing wide, from the tank's (or the half
+  !> tank's) left edge, all at the base level until the oil is followed.
   pure function build_level_map(case, phases) result(map)
     type(case_config), intent(in) :: case
     type(phase_table), intent(in) :: phases
     type(level_map) :: map
     integer :: k
     real(dp) :: coarsest, low, reach
-    map%levels = case%scene%water_levels
-    map%spacing = case%scene%particle_spacing
+    map%base = refinements(case)
+    map%levels = map%base + case%scene%water_levels
+    map%spacing = case%scene%finest_spacing
     map%phase = findloc(phases%name(1:phases%count), moving_water, 1)
     allocate (map%floor_height(0:map%levels - 1, 2))
+    map%floor_height = huge(1.0_dp)
     map%floor_height(map%levels - 1, :) = 0.0_dp
-    do k = 0, map%levels - 2
+    do k = map%base, map%levels - 2
       ! (A depth of a whole number of spacings is not rounded a spacing down.)
-      associate (s => level_spacing(map%spacing, k + 1), top => surface_height(case))
-        map%floor_height(k, 1) = s * floor((top - (k + 1) * case%scene%level_depth) / s &
+      associate (s => level_spacing(map%spacing, k + 1), top => surface_height(case), &
+                 band => k - map%base + 1)
+        map%floor_height(k, 1) = s * floor((top - band * case%scene%level_depth) / s &
                                            + 1.0e-9_dp)
-        map%floor_height(k, 2) = s * floor((top - (k + 1) * case%scene%far_level_depth) &
+        map%floor_height(k, 2) = s * floor((top - band * case%scene%far_level_depth) &
                                            / s + 1.0e-9_dp)
       end associate
     end do
@@ -86,6 +92,18 @@ contains
     map%near_low = low + coarsest * floor((case%scene%column_centre - reach - low) / coarsest)
     map%near_high = low + coarsest * ceiling((case%scene%column_centre + reach - low) &
                                               / coarsest)
+    map%layer_particles = case%scene%layer_particles
+    if (map%layer_particles == 0) return
+    map%oil_phase = findloc(phases%name(1:phases%count), 'oil', 1)
+    map%surface = surface_height(case)
+    map%support_ratio = kernel_support_factor * case%sph%smoothing_ratio
+    map%centre = case%scene%column_centre
+    map%layer_low = low
+    map%layer_width = 2.0_dp * case%scene%particle_spacing
+    allocate (map%layer_level(ceiling((case%scene%tank_length - low) / map%layer_width) + 1))
+    allocate (map%layer_floor(size(map%layer_level)))
+    map%layer_level = map%base
+    map%layer_floor = huge(1.0_dp)
   end function build_level_map
 
   !> The moving water's surface above the bottom, m: a whole number of spacings.
@@ -272,7 +290,7 @@ contains
       if (pass == 1) call allocate_particles(particles, counts, moving_phase_count(phases))
     end do
     do k = 1, particles%count
-      spacing = level_spacing(dx, particles%level(k))
+      spacing = level_spacing(levels%spacing, particles%level(k))
       particles%smoothing_length(k) = real(case%sph%smoothing_ratio * spacing, wp)
       particles%mass(k) = particles%density(k) * real(spacing**dims, wp)
     end do
@@ -307,22 +325,24 @@ contains
         do i = 1, nint((right - left) / dx)
           x = left + (i - 0.5_dp) * dx
           y = base + (j - 0.5_dp) * dx
-          call put(1, x, y, merge(at_rest(1, 0.0_dp, top - y), 0.0_dp, hydrostatic), 0)
+          call put(1, x, y, merge(at_rest(1, 0.0_dp, top - y), 0.0_dp, hydrostatic), &
+                   levels%base)
         end do
       end do
       if (case%scene%water == 'static') then
         ! Still water sits below the plane and keeps its rest density.
         do j = 1, water_rows
           do i = 1, water_columns
-            call put(2, (i - 0.5_dp) * dx, case%scene%plane_level - (j - 0.5_dp) * dx, -1.0_dp, 0)
+            call put(2, (i - 0.5_dp) * dx, case%scene%plane_level - (j - 0.5_dp) * dx, -1.0_dp, &
+                     levels%base)
           end do
         end do
       end if
       if (case%scene%water /= 'moving') return
       ! The water in its levels (slick_refinement), the coarsest, at the bottom, first:
       ! each level's lattice where the map puts that level.
-      do k = levels%levels - 1, 0, -1
-        s_k = level_spacing(dx, k)
+      do k = levels%levels - 1, levels%base, -1
+        s_k = level_spacing(levels%spacing, k)
         do j = 1, nint(level / s_k)
           do i = 1, nint((case%scene%tank_length - low) / s_k)
             x = low + (i - 0.5_dp) * s_k
@@ -347,7 +367,7 @@ contains
       ! place; behind the axis of the circular slick the bottom goes on, as the image of
       ! the bottom.
       coarsest = levels%levels - 1
-      s_k = level_spacing(dx, coarsest)
+      s_k = level_spacing(levels%spacing, coarsest)
       do j = 1, layers
         do i = merge(1, 1 - layers, halved .and. .not. circular), &
                nint((case%scene%tank_length - low) / s_k) + layers
@@ -360,11 +380,11 @@ contains
         ! The axis's image slots, parked (slick_axis places them): three times as many
         ! as the lattice has fluid particles within the reach of the axis.
         do i = 1, image_slots()
-          call put(4, low - park_distance(case), -park_distance(case), -1.0_dp, 0)
+          call put(4, low - park_distance(case), -park_distance(case), -1.0_dp, levels%base)
         end do
         return
       end if
-      s_k = level_spacing(dx, coarsest)
+      s_k = level_spacing(levels%spacing, coarsest)
       do j = 1 - layers, 0
         do i = 1, layers
           call put(4, low - (i - 0.5_dp) * s_k, (j - 0.5_dp) * s_k, -1.0_dp, coarsest)
@@ -383,26 +403,30 @@ contains
       real(dp) :: y, s_k
       integer :: level_k, row, column
       do level_k = levels%levels - 1, 0, -1
-        s_k = level_spacing(dx, level_k)
+        s_k = level_spacing(levels%spacing, level_k)
         do row = 1, nint(case%scene%tank_height / s_k)
           y = 0.0_dp + (row - 0.5_dp) * s_k
           do column = 1, layers
-            if (on_left .and. beside(left + 0.5_dp * dx, y, level_k)) &
+            if (on_left .and. wall_level(p, left + 0.5_dp * dx, y) == level_k) &
               call put(p, left - (column - 0.5_dp) * s_k, y, -1.0_dp, level_k)
-            if (on_right .and. beside(right - 0.5_dp * dx, y, level_k)) &
+            if (on_right .and. wall_level(p, right - 0.5_dp * dx, y) == level_k) &
               call put(p, right + (column - 0.5_dp) * s_k, y, -1.0_dp, level_k)
           end do
         end do
       end do
     end subroutine wall_columns
 
-    !> Whether the water at (x, y), just inside a wall, is of level k (above the water,
-    !> the finest).
-    logical function beside(x, y, k)
+    !> The level of the wall of phase p beside the water at (x, y), just inside it: the
+    !> water's (above the water, the finest band's). The symmetry plane stands at the
+    !> slick's centre, which the layer criterion refines once the layer has thinned:
+    !> there its columns beside the top band are of the finest level from the start.
+    integer function wall_level(p, x, y)
+      integer, intent(in) :: p
       real(dp), intent(in) :: x, y
-      integer, intent(in) :: k
-      beside = target_level(levels, x, y) == k
-    end function beside
+      wall_level = target_level(levels, x, y)
+      if (p == 4 .and. levels%layer_particles > 0 .and. wall_level == levels%base) &
+        wall_level = 0
+    end function wall_level
 
     !> The pressure of phase p at rest, `depth` below a level at `top_pressure` (Pa).
     real(dp) function at_rest(p, top_pressure, depth)

@@ -8,7 +8,8 @@ module slick_simulation
   use slick_checkpoint, only: write_checkpoint, read_checkpoint, case_fingerprint, &
                               checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
-  use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction
+  use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction, &
+                        refinements
   use slick_fay, only: paper_fay_diameter
   use slick_profile, only: thickness_profile, slick_extent, interpolated_extent
   use slick_particles, only: particle_set
@@ -481,6 +482,10 @@ contains
     n = particles%moving
     g = effective_gravity(case)
     h_min = minval(particles%smoothing_length(1:n))
+    ! The layer criterion may split particles down to the finest spacing: the step is
+    ! theirs from the start.
+    if (case%scene%layer_particles > 0) h_min = min(h_min, case%sph%smoothing_ratio &
+                                                     * case%scene%finest_spacing)
     c_max = maxval(particles%sound_speed(1:n)) + sqrt(2.0_dp * g * case%scene%column_height)
     time_step_limit = case%time%cfl_number * h_min / c_max
     if (g > 0.0_dp) time_step_limit = min(time_step_limit, 0.25_dp * sqrt(h_min / g))
@@ -571,7 +576,8 @@ contains
     entries(36) = text_entry('threads_chosen_by', record%threads_chosen_by)
     entries(37) = text_entry('solver_digest', solver_digest)
     ! The moving particles of each level at the end (one level: all of them).
-    per_level = particles_per_level(record%particles, case%scene%water_levels)
+    per_level = particles_per_level(record%particles, case%scene%water_levels &
+                                    + refinements(case))
     entries(38)%key = 'particles_per_level'
     write (entries(38)%value, '("[",*(i0,:,", "))') nint(per_level)
     entries(38)%value = trim(entries(38)%value)//']'

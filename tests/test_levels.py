@@ -260,6 +260,36 @@ def test_particles_that_cannot_make_a_group_are_kept(probes):
     assert (left, merges, lost) == (7, 0, 0.0)
 
 
+def test_the_layer_criterion_refines_where_the_oil_layer_is_thin(probes):
+    # particle_spacing 0.04 m (level 2), finest 0.01 m, N = 4: a layer 0.32 m thick from
+    # the centre (x = 0) to 1.2 m, 0.12 m to 2 m, 0.04 m to 2.4 m, and a head 0.2 m thick
+    # to 2.6 m; bins 0.08 m wide. 0.32 m >= 4 x 0.04 keeps level 2; 0.12 m needs level 1
+    # (4 x 0.02 <= 0.12 < 4 x 0.04); 0.04 m level 0; the head is refined with the layer
+    # behind it (no bin coarser than one nearer the centre), and beyond the oil the
+    # levels step back up one a bin.
+    s = 0.04
+    rows = []
+    for low, high, thickness in [(0.0, 1.2, 0.32), (1.2, 2.0, 0.12), (2.0, 2.4, 0.04),
+                                 (2.4, 2.6, 0.2)]:
+        for x in np.arange(low + s / 2, high, s):
+            rows += [(x, 3.0 - thickness + (j + 0.5) * s) for j in range(round(thickness / s))]
+    x, y = np.array(rows).T
+    level = np.full(len(x), 2, dtype=np.int32)
+    bins = 40
+    bin_level, bin_floor = probes.layer_map(x, y, level, 0.01, 2, 4, 3.0, 2.6, 0.0, 0.0, 2 * s,
+                                            bins)
+    centres = (np.arange(bins) + 0.5) * 2 * s
+    expected = np.where(centres < 1.2, 2, np.where(centres < 2.0, 1, 0))
+    beyond = centres > 2.6
+    expected[beyond] = np.minimum(2, np.arange(1, beyond.sum() + 1))
+    assert bin_level.tolist() == expected.tolist()
+    # The water of a refined bin of level k down to (N + 2.6) spacings of level k + 1.
+    refined = bin_level < 2
+    assert np.allclose(bin_floor[refined], 3.0 - 6.6 * 0.01 * 2.0**(bin_level[refined] + 1),
+                       rtol=1e-14)
+    assert np.all(bin_floor[~refined] > 1e300)
+
+
 #: The floating slick at dx = 0.08 m in two levels, the finer one 0.35 m deep beyond the
 #: column: water rising under the column's edge is split (27 times by 8 t_f) and water
 #: that sinks beyond it merged (5 times, the first at 3.79 s).
@@ -267,11 +297,11 @@ MERGING_FLOATING = dict(particle_spacing="0.08", water_levels="2, level_depth = 
                         far_level_depth="0.35", hydrostatic_split="0.14")
 
 
-def _merging_floating(end_time: float, extra: str = "") -> str:
+def _merging_floating(end_time: float, extra: str = "", **changes: str) -> str:
     from conftest import CASES
 
     text = (CASES / "floating_levels.nml").read_text()
-    for name, value in MERGING_FLOATING.items():
+    for name, value in {**MERGING_FLOATING, **changes}.items():
         lines = [line for line in text.splitlines() if line.strip().startswith(name + " =")]
         assert len(lines) == 1, name
         text = text.replace(lines[0].split("!")[0].rstrip(), f"  {name} = {value}")
@@ -329,6 +359,44 @@ def test_levels_that_do_not_fit_are_refused(executable, tmp_path, change, messag
     assert "bad.nml" in lines[0]
 
 
+@pytest.mark.parametrize("change, message", [
+    ("layer_particles = 2", "&scene: layer_particles is out of range; allowed: 0 (off) or 3 to "
+                            "100 particles across the oil layer, got 2"),
+    ("layer_particles = 4, finest_spacing = 0.04", "&scene: finest_spacing is out of range; "
+                                                   "allowed: particle_spacing / 2^k with k = 0 "
+                                                   "to 3 (at most particle_spacing, "
+                                                   "0.200000E-1 m), got 0.400000E-1"),
+    ("layer_particles = 4, finest_spacing = 0.0075", "&scene: finest_spacing is out of range; "
+                                                     "allowed: particle_spacing / 2^k"),
+    ("layer_particles = 4, finest_spacing = 0.00125", "&scene: finest_spacing is out of range"),
+    ("finest_spacing = 0.01", "&scene: layer_particles is out of range; a finest_spacing below "
+                              "particle_spacing needs layer_particles of 3 to 100"),
+    ("layer_particles = 4, finest_spacing = 0.01, water = 'static'",
+     "&scene: layer_particles is out of range; the layer criterion (layer_particles > 0) is "
+     "built for water = 'moving' and geometry = 'planar'"),
+])
+def test_a_layer_criterion_that_cannot_work_is_refused(executable, tmp_path, change, message):
+    levels = "water_levels = 1, " if "static" in change else "water_levels = 3, "
+    text = LEVELS_TANK.replace("water_levels = 3", levels + change)
+    if "static" in change:
+        text = text.replace("water = 'moving'\n", "")
+    case = write_case(tmp_path, text, "bad.nml")
+    completed = run_executable(executable, case, tmp_path)
+    assert completed.returncode == 5, completed.stderr
+    lines = completed.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "bad.nml" in lines[0], lines
+
+
+def test_the_layer_criterion_needs_the_hydrostatic_split(executable, tmp_path):
+    text = (LEVELS_TANK.replace("water_levels = 3", "water_levels = 1, layer_particles = 4, "
+                                "finest_spacing = 0.01")
+            .replace("  hydrostatic_split = 0.24\n", ""))
+    completed = run_executable(executable, write_case(tmp_path, text, "bad.nml"), tmp_path)
+    assert completed.returncode == 5
+    assert ("&sph: hydrostatic_split is out of range; the layer criterion (layer_particles > 0) "
+            "needs hydrostatic_split > 0") in completed.stderr
+
+
 def test_the_summary_series_and_snapshots_tell_each_level(executable, tmp_path):
     from pyslick.result import read_snapshot
 
@@ -345,6 +413,34 @@ def test_the_summary_series_and_snapshots_tell_each_level(executable, tmp_path):
     header = (tmp_path / "runs" / "few" / "series.csv").read_text().splitlines()[0].split(",")
     assert header[-3:] == ["level_0_particles", "level_1_particles", "level_2_particles"]
     assert np.all(series[:, -3:] == [816, 192, 84])
+
+
+def test_the_layer_criterion_splits_the_thin_oil_and_keeps_each_phase_mass(executable,
+                                                                           tmp_path):
+    # MERGING_FLOATING with the layer criterion (N = 4, finest 0.04 m: a level below
+    # particle_spacing): by 2 s the slick's outer part is under 4 x 0.08 m thick and its
+    # oil, with the water under it, is split to 0.04 m.
+    layer = {"water_levels": MERGING_FLOATING["water_levels"]
+             + ", layer_particles = 4, finest_spacing = 0.04"}
+    start = _run(executable, tmp_path, _merging_floating(1.0e-3, **layer), "start")
+    run = _run(executable, tmp_path, _merging_floating(2.0, ", snapshot_every = 2000",
+                                                       **layer), "layer")
+    summary = run.summary
+    assert summary["status"] == "completed"
+    assert start.summary["particles_per_level"][0] == 0
+    assert summary["particles_per_level"][0] > 100 and summary["level_splits"] > 25
+    # The time step is the finest level's from the start: half the one without it.
+    plain = _run(executable, tmp_path, _merging_floating(1.0e-3), "plain")
+    assert start.summary["time_step_s"] == pytest.approx(0.5 * plain.summary["time_step_s"],
+                                                         rel=1e-12)
+    from pyslick.result import read_snapshot
+    snapshots = sorted((tmp_path / "runs" / "layer").glob("snapshot_*.vtk"))
+    _, _, fields = read_snapshot(snapshots[-1])
+    oil = fields["phase"] == 1
+    assert (fields["level"][oil] == 0).sum() > 20          # the oil itself is split
+    for phase in np.unique(start.particles["phase"]):
+        assert run.particles["mass"][run.particles["phase"] == phase].sum() == pytest.approx(
+            start.particles["mass"][start.particles["phase"] == phase].sum(), rel=1e-12)
 
 
 def test_a_run_in_levels_resumes_to_the_bit_across_its_splits_and_merges(executable,
