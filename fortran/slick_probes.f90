@@ -26,7 +26,7 @@ module slick_probes
   use slick_threads, only: automatic_thread_count
   use slick_axis, only: place_images, mirror_images, split_rings
   use slick_refinement, only: level_map, refine_particles, coarsen_particles, &
-                               follow_layer
+                               follow_layer, layer_floor
   use slick_hydrostatic_split, only: split_water, rest_state, exact_rest_state
   implicit none
 
@@ -362,6 +362,7 @@ contains
     allocate (map%floor_height(0:levels - 1, 2))
     map%floor_height(:, 1) = real(floor_height, dp)
     map%floor_height(:, 2) = real(floor_height, dp)
+    map%support_ratio = 2.0_dp * real(smoothing_length(1) / (spacing * 2.0_dp**level(1)), dp)
     merges = 0
     energy_lost = 0
     if (coarsen /= 0) then
@@ -385,7 +386,8 @@ contains
   !> of levels `level`: level 0's spacing `spacing`, particle_spacing's level `base`, N
   !> `layer_particles`, the water's surface at rest `surface` (m), the support's ratio to
   !> the spacing, the slick's centre, and `bins` bins from `low` of `width` (m). Returns
-  !> each bin's level and the height above which its water takes it.
+  !> each bin's level and the height above which its water takes that level (huge where
+  !> the bin is not refined).
   subroutine layer_map(n, x, y, level, spacing, base, layer_particles, surface, &
                        support_ratio, centre, low, width, bins, bin_level, bin_floor)
     integer(c_int), intent(in) :: n, level(n), base, layer_particles, bins
@@ -395,6 +397,7 @@ contains
     real(c_double), intent(out) :: bin_floor(bins)
     type(particle_set) :: particles
     type(level_map) :: map
+    integer :: k
     call allocate_particles(particles, [int(n)], 1)
     particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
     particles%level = int(level)
@@ -408,10 +411,11 @@ contains
     map%centre = real(centre, dp)
     map%layer_low = real(low, dp)
     map%layer_width = real(width, dp)
-    allocate (map%layer_level(bins), map%layer_floor(bins))
+    allocate (map%layer_level(bins))
     call follow_layer(map, particles)
     bin_level = map%layer_level
-    bin_floor = map%layer_floor
+    bin_floor = huge(1.0_c_double)
+    where (bin_level < base) bin_floor = [(layer_floor(map, map%layer_level(k)), k = 1, bins)]
   end subroutine layer_map
 
 end module slick_probes

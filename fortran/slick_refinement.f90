@@ -23,8 +23,8 @@
 !> and volume kept, the merged particle at the group's centre of mass with its
 !> momentum's velocity, h twice the group's mass-weighted mean. The kinetic energy of
 !> the members' motion about that mean is lost, and counted. A particle merges only
-!> where one coarse spacing up and to either side is still below its band, so that a
-!> merge is never undone by the next split.
+!> where a support of the coarser level up and to either side is still below its band
+!> (`below_band`).
 !>
 !> `split_particles` is the splitting's layout, shared with the circular slick's rings
 !> (slick_axis): the copies of a split particle stand at the end of its phase's range
@@ -35,7 +35,7 @@ module slick_refinement
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
-  public :: refine_particles, coarsen_particles, follow_layer, oil_level
+  public :: refine_particles, coarsen_particles, follow_layer, oil_level, layer_floor
 
   !> Where each level belongs. Level k has the spacing `spacing` 2^k; the scene is laid
   !> from level `base` (particle_spacing) down, the finer levels below it those the
@@ -55,18 +55,18 @@ module slick_refinement
     !> column's region (1) and beyond it (2); the coarsest's is 0 (levels below base
     !> have no band).
     real(dp), allocatable :: floor_height(:, :)
+    !> The support's ratio to the spacing (2h/s: the merges' margin below a band).
+    real(dp) :: support_ratio = 0.0_dp
     !> The layer criterion: the oil's phase, N (0: off), the water's surface at rest
-    !> above the bottom (m), the support's ratio to the spacing, the slick's centre,
-    !> and the bins in x (from
-    !> layer_low, of layer_width, m) with each bin's level and the height (m above the
-    !> bottom) above which its water takes that level, set by follow_layer.
+    !> above the bottom (m), the slick's centre,
+    !> and the bins in x (from layer_low, of layer_width, m) with each bin's level, set
+    !> by follow_layer.
     integer :: oil_phase = 0
     integer :: layer_particles = 0
-    real(dp) :: surface = 0.0_dp, support_ratio = 0.0_dp
+    real(dp) :: surface = 0.0_dp
     real(dp) :: centre = 0.0_dp                !< m, the slick's centre in x
     real(dp) :: layer_low = 0.0_dp, layer_width = 1.0_dp
     integer, allocatable :: layer_level(:)
-    real(dp), allocatable :: layer_floor(:)
   end type level_map
 
 contains
@@ -82,7 +82,7 @@ contains
   pure integer function target_level(map, x, y)
     type(level_map), intent(in) :: map
     real(dp), intent(in) :: x, y
-    integer :: region, bin
+    integer :: region, bin, level
     region = merge(1, 2, x >= map%near_low .and. x < map%near_high)
     target_level = map%levels - 1
     do while (target_level > map%base)
@@ -90,9 +90,27 @@ contains
       target_level = target_level - 1
     end do
     if (map%layer_particles == 0) return
+    ! Under a refined bin, each level from the bin's down to base above its own floor:
+    ! one level more at a time with depth.
     bin = layer_bin(map, x)
-    if (y >= map%layer_floor(bin)) target_level = min(target_level, map%layer_level(bin))
+    do level = map%layer_level(bin), min(map%base, target_level) - 1
+      if (y >= layer_floor(map, level)) then
+        target_level = level
+        return
+      end if
+    end do
   end function target_level
+
+  !> The height (m above the bottom) above which the water under a bin refined to
+  !> `level` takes that level: N + 2h/s spacings of the next coarser level below the
+  !> surface at rest, below the thickest layer that level resolves by a support of the
+  !> coarser level.
+  pure real(dp) function layer_floor(map, level)
+    type(level_map), intent(in) :: map
+    integer, intent(in) :: level
+    layer_floor = map%surface - (map%layer_particles + map%support_ratio) &
+                  * level_spacing(map%spacing, level + 1)
+  end function layer_floor
 
   !> The level an oil particle at x belongs to: its bin's layer level (base without the
   !> layer criterion).
@@ -117,12 +135,10 @@ contains
   !> Between the centre and the oil's outermost bins no bin is coarser than one nearer
   !> the centre, so that the refined part is the slick's outer part in one piece, its
   !> head with it; beyond the oil each bin is at most one level coarser than the one
-  !> before. The water of a refined bin of level k takes that level down to N + 2h/s
-  !> spacings of level k + 1 below the surface at rest: below the thickest layer that
-  !> level k resolves, by a support of the coarser level; a depth set by the level
-  !> alone, so that the band does not move with each particle's step (with t in it,
-  !> the water at its floor was split and merged back and forth, and the merges took 38
-  !> J per m by 8 t_f).
+  !> before. The water under a refined bin takes each level from the bin's to base
+  !> above that level's floor (layer_floor): a depth set by the level alone, so that
+  !> the band does not move with each particle's step (with t in it, the water at its
+  !> floor was split and merged back and forth, and the merges took 38 J per m by 8 t_f).
   pure subroutine follow_layer(map, particles)
     type(level_map), intent(inout) :: map
     type(particle_set), intent(in) :: particles
@@ -161,12 +177,6 @@ contains
     end do
     do b = size(top) - 1, 1, -1
       map%layer_level(b) = min(map%layer_level(b), map%layer_level(b + 1) + 1)
-    end do
-    do b = 1, size(top)
-      map%layer_floor(b) = huge(1.0_dp)
-      if (map%layer_level(b) < map%base) map%layer_floor(b) = map%surface &
-        - (map%layer_particles + map%support_ratio) &
-        * level_spacing(map%spacing, map%layer_level(b) + 1)
     end do
   end subroutine follow_layer
 
@@ -443,15 +453,18 @@ contains
 
   end subroutine group_level
 
-  !> Whether a particle of level `level` at (x, y) stands below its band by one spacing
-  !> of the next coarser level, up and to either side: where a merge is never undone by
-  !> the next split.
+  !> Whether a particle of level `level` at (x, y) stands below its band by a support of
+  !> the next coarser level, up and to either side: where a merge is not undone by the
+  !> next split, nor repeated by water that moves up and down about a floor (with one
+  !> coarser spacing, the floating slick's water at its levels' floors was split and
+  !> merged back 295 times by 5 t_f, the merges took 6.6 J per m and its front's Froude
+  !> number fell 10 %).
   pure logical function below_band(map, x, y, level)
     type(level_map), intent(in) :: map
     real(dp), intent(in) :: x, y
     integer, intent(in) :: level
     real(dp) :: s
-    s = level_spacing(map%spacing, level + 1)
+    s = map%support_ratio * level_spacing(map%spacing, level + 1)
     below_band = min(target_level(map, x - s, y + s), target_level(map, x, y + s), &
                      target_level(map, x + s, y + s)) > level
   end function below_band

@@ -92,18 +92,16 @@ contains
     map%near_low = low + coarsest * floor((case%scene%column_centre - reach - low) / coarsest)
     map%near_high = low + coarsest * ceiling((case%scene%column_centre + reach - low) &
                                               / coarsest)
+    map%support_ratio = kernel_support_factor * case%sph%smoothing_ratio
     map%layer_particles = case%scene%layer_particles
     if (map%layer_particles == 0) return
     map%oil_phase = findloc(phases%name(1:phases%count), 'oil', 1)
     map%surface = surface_height(case)
-    map%support_ratio = kernel_support_factor * case%sph%smoothing_ratio
     map%centre = case%scene%column_centre
     map%layer_low = low
     map%layer_width = 2.0_dp * case%scene%particle_spacing
     allocate (map%layer_level(ceiling((case%scene%tank_length - low) / map%layer_width) + 1))
-    allocate (map%layer_floor(size(map%layer_level)))
     map%layer_level = map%base
-    map%layer_floor = huge(1.0_dp)
   end function build_level_map
 
   !> The moving water's surface above the bottom, m: a whole number of spacings.

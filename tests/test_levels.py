@@ -291,10 +291,14 @@ def test_the_layer_criterion_refines_where_the_oil_layer_is_thin(probes):
 
 
 #: The floating slick at dx = 0.08 m in two levels, the finer one 0.35 m deep beyond the
-#: column: water rising under the column's edge is split (27 times by 8 t_f) and water
-#: that sinks beyond it merged (5 times, the first at 3.79 s).
-MERGING_FLOATING = dict(particle_spacing="0.08", water_levels="2, level_depth = 1.27",
-                        far_level_depth="0.35", hydrostatic_split="0.14")
+#: column (water rising under the column's edge is split) and the layer criterion (N = 4,
+#: finest 0.04 m: a level below particle_spacing): from 0.2 s on the slick's outer part
+#: is under 4 x 0.08 m thick and its oil, with the water under it, is split to 0.04 m;
+#: water left below a refined bin's band is merged (the first at 0.24 s).
+MERGING_FLOATING = dict(particle_spacing="0.08", far_level_depth="0.35",
+                        water_levels="2, level_depth = 1.27, layer_particles = 4, "
+                                     "finest_spacing = 0.04",
+                        hydrostatic_split="0.14")
 
 
 def _merging_floating(end_time: float, extra: str = "", **changes: str) -> str:
@@ -307,25 +311,6 @@ def _merging_floating(end_time: float, extra: str = "", **changes: str) -> str:
         text = text.replace(lines[0].split("!")[0].rstrip(), f"  {name} = {value}")
     text = text.replace("end_time = 6.595", f"end_time = {end_time}")
     return text.replace("profile_every = 5000", "profile_every = 500, progress = .false." + extra)
-
-
-def test_a_run_in_levels_keeps_each_phase_mass_through_its_splits_and_merges(executable,
-                                                                            tmp_path):
-    start = _run(executable, tmp_path, _merging_floating(1.0e-3), "start").particles
-    end = _run(executable, tmp_path, _merging_floating(6.595), "merging").particles
-    summary = json.loads((tmp_path / "runs" / "merging" / "summary.json").read_text())
-    assert summary["status"] == "completed"
-    assert summary["level_splits"] > 10 and summary["level_merges"] > 2
-    assert 0 < summary["merge_kinetic_energy_lost_j"] < 1.0
-    series = np.genfromtxt(tmp_path / "runs" / "merging" / "series.csv", delimiter=",",
-                           names=True)
-    fine, coarse = series["level_0_particles"], series["level_1_particles"]
-    # Each split makes four fine particles of one coarse, each merge the reverse.
-    net = summary["level_splits"] - summary["level_merges"]
-    assert (fine[-1] - fine[0], coarse[-1] - coarse[0]) == (4 * net, -net)
-    for phase in np.unique(start["phase"]):
-        assert end["mass"][end["phase"] == phase].sum() == pytest.approx(
-            start["mass"][start["phase"] == phase].sum(), rel=1e-12)
 
 
 @pytest.mark.parametrize("change, message", [
@@ -417,20 +402,23 @@ def test_the_summary_series_and_snapshots_tell_each_level(executable, tmp_path):
 
 def test_the_layer_criterion_splits_the_thin_oil_and_keeps_each_phase_mass(executable,
                                                                            tmp_path):
-    # MERGING_FLOATING with the layer criterion (N = 4, finest 0.04 m: a level below
-    # particle_spacing): by 2 s the slick's outer part is under 4 x 0.08 m thick and its
-    # oil, with the water under it, is split to 0.04 m.
-    layer = {"water_levels": MERGING_FLOATING["water_levels"]
-             + ", layer_particles = 4, finest_spacing = 0.04"}
-    start = _run(executable, tmp_path, _merging_floating(1.0e-3, **layer), "start")
-    run = _run(executable, tmp_path, _merging_floating(2.0, ", snapshot_every = 2000",
-                                                       **layer), "layer")
+    start = _run(executable, tmp_path, _merging_floating(1.0e-3), "start")
+    run = _run(executable, tmp_path, _merging_floating(2.0, ", snapshot_every = 2000"),
+               "layer")
     summary = run.summary
     assert summary["status"] == "completed"
     assert start.summary["particles_per_level"][0] == 0
-    assert summary["particles_per_level"][0] > 100 and summary["level_splits"] > 25
+    assert summary["particles_per_level"][0] > 100
+    assert summary["level_splits"] > 25 and summary["level_merges"] > 5
+    assert 0 < summary["merge_kinetic_energy_lost_j"] < 10.0
+    # Each split makes 2^dims particles of one, each merge the reverse.
+    series = np.genfromtxt(tmp_path / "runs" / "layer" / "series.csv", delimiter=",",
+                           names=True)
+    moving = sum(series[f"level_{k}_particles"] for k in range(3))
+    assert moving[-1] - moving[0] == 3 * (summary["level_splits"] - summary["level_merges"])
     # The time step is the finest level's from the start: half the one without it.
-    plain = _run(executable, tmp_path, _merging_floating(1.0e-3), "plain")
+    plain = _run(executable, tmp_path, _merging_floating(
+        1.0e-3, water_levels=MERGING_FLOATING["water_levels"].split(", layer")[0]), "plain")
     assert start.summary["time_step_s"] == pytest.approx(0.5 * plain.summary["time_step_s"],
                                                          rel=1e-12)
     from pyslick.result import read_snapshot
@@ -445,17 +433,16 @@ def test_the_layer_criterion_splits_the_thin_oil_and_keeps_each_phase_mass(execu
 
 def test_a_run_in_levels_resumes_to_the_bit_across_its_splits_and_merges(executable,
                                                                          tmp_path):
-    # The floating slick of MERGING_FLOATING stopped at 3.7 s and resumed with end_time
-    # raised to 4.2 s (a merge at 3.79 s, a split at 4.14 s) gives the series and
-    # particles of a run that went straight to 4.2 s.
+    # The floating slick of MERGING_FLOATING stopped at 0.6 s and resumed with end_time
+    # raised to 1.2 s gives the series and particles of a run that went straight to 1.2 s.
     extra = ", checkpoint_every = 1000"
-    straight = _merging_floating(4.2, extra).replace("&output", "&output run_name = 'straight'")
+    straight = _merging_floating(1.2, extra).replace("&output", "&output run_name = 'straight'")
     assert run_executable(executable, write_case(tmp_path, straight, "straight.nml"),
                           tmp_path).returncode == 0
-    first = write_case(tmp_path, _merging_floating(3.7, extra), "levels.nml")
+    first = write_case(tmp_path, _merging_floating(0.6, extra), "levels.nml")
     assert run_executable(executable, first, tmp_path).returncode == 0
     before = json.loads((tmp_path / "runs" / "levels" / "summary.json").read_text())
-    again = write_case(tmp_path, _merging_floating(4.2, extra), "levels.nml")
+    again = write_case(tmp_path, _merging_floating(1.2, extra), "levels.nml")
     resumed = subprocess.run([str(executable), "--resume", str(again)], cwd=tmp_path,
                              capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
