@@ -102,3 +102,10 @@ def start_and_end(executable: Path, tmp_path: Path, template: str, end: float):
 @pytest.fixture()
 def small_case(tmp_path: Path) -> Path:
     return write_case(tmp_path, SMALL_CASE, "small.nml")
+
+
+def pytest_collection_modifyitems(config, items):
+    """The README's examples take minutes: they are slow too."""
+    for item in items:
+        if item.get_closest_marker("readme"):
+            item.add_marker(pytest.mark.slow)

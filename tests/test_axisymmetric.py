@@ -238,6 +238,7 @@ def test_artificial_viscosity_of_rings_conserves_momentum_and_dissipates(probes,
     assert work < 0 and abs(work) > 1e-3 * scale
 
 
+@pytest.mark.slow
 def test_ring_masses_and_a_still_tank(executable, tmp_path):
     # The oil is the cylinder's own, and a tank at rest (an oil layer floating on water
     # out to the wall) stays at rest beside the axis as far from it.

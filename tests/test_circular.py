@@ -69,6 +69,7 @@ SMALL = """
 """
 
 
+@pytest.mark.slow
 def test_the_analysis_of_a_small_circular_run(tmp_path):
     case = write_case(tmp_path, SMALL, "circular.nml")
     result = pyslick.run(pyslick.Case.load(case).replace(output_root=str(tmp_path / "runs")),

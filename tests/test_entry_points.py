@@ -145,6 +145,7 @@ def test_divergence_is_reported_and_keeps_what_it_computed(executable, tmp_path)
         pyslick.run(case, quiet=True, output_root=str(tmp_path / "py"))
 
 
+@pytest.mark.slow
 def test_plot_command_draws_from_stored_results(executable, small_case, tmp_path):
     assert run_executable(executable, small_case, tmp_path).returncode == 0
     figure = tmp_path / "figure.png"
@@ -155,6 +156,7 @@ def test_plot_command_draws_from_stored_results(executable, small_case, tmp_path
     assert figure.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_the_thickness_profile_is_drawn_from_profile_csv(executable, small_case, tmp_path):
     text = small_case.read_text().replace("&output", "&output\n  profile_every = 50")
     case = write_case(tmp_path, text, "small.nml")

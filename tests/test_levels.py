@@ -120,6 +120,7 @@ def test_the_pressure_sum_holds_the_water_at_rest_across_the_levels(executable, 
     assert acceleration.max() < 0.05
 
 
+@pytest.mark.slow
 def test_a_tank_in_levels_stays_at_rest(executable, tmp_path):
     start = _run(executable, tmp_path, LEVELS_TANK.replace("end_time = 2.0", "end_time = 1.0e-4"),
                  "start")
@@ -400,6 +401,7 @@ def test_the_summary_series_and_snapshots_tell_each_level(executable, tmp_path):
     assert np.all(series[:, -3:] == [816, 192, 84])
 
 
+@pytest.mark.slow
 def test_the_layer_criterion_splits_the_thin_oil_and_keeps_each_phase_mass(executable,
                                                                            tmp_path):
     start = _run(executable, tmp_path, _merging_floating(1.0e-3), "start")
@@ -431,6 +433,7 @@ def test_the_layer_criterion_splits_the_thin_oil_and_keeps_each_phase_mass(execu
             start.particles["mass"][start.particles["phase"] == phase].sum(), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_a_run_in_levels_resumes_to_the_bit_across_its_splits_and_merges(executable,
                                                                          tmp_path):
     # The floating slick of MERGING_FLOATING stopped at 0.6 s and resumed with end_time

@@ -16,6 +16,7 @@ CR092_DIAMETER = 7.1836
 TOLERANCE = {"double": 1e-3, "mixed": 1e-2, "single": 1e-2}
 
 
+@pytest.mark.slow
 def test_cr092_end_to_end(executable, tmp_path, precision):
     completed = run_executable(executable, CASES / "cr092.nml", tmp_path)
     assert completed.returncode == 0, completed.stderr

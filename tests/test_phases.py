@@ -9,6 +9,7 @@ from conftest import CASES, FIELD_EPSILON, run_executable, start_and_end, write_
 import pyslick
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("interface", [0.0, 0.1])
 def test_oil_layer_on_water_stays_at_rest(executable, tmp_path, interface):
     # With the interface diffusion too: across the interface it diffuses the pressure
@@ -77,6 +78,7 @@ DEEP_TANK = """
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("split, settles", [(0.0, 0.05e-3), (0.6, 0.1e-3)])
 def test_deep_water_starts_in_the_balance_of_its_pressure_sum(executable, tmp_path, split,
                                                               settles):
@@ -212,6 +214,7 @@ def split_column(depth, split, b, gamma, g_rest, steps=20000):
     return p, share(depth)
 
 
+@pytest.mark.slow
 def test_the_hydrostatic_split_buoys_oil_exactly_wherever_the_particles_lie(probes, tmp_path):
     # Water with a square of 16 oil particles at 0.8 m depth, every particle moved at random
     # by up to 0.3 dx from its lattice node, and each at the split's own pressure at its
@@ -260,6 +263,7 @@ def test_the_hydrostatic_split_buoys_oil_exactly_wherever_the_particles_lie(prob
     assert abs(np.mean(ay_sums[oil]) - buoyancy) > 0.2 * buoyancy
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("gamma", [7.0, 1.0])
 def test_the_split_s_table_is_its_closed_form_to_round_off(probes, precision, tmp_path,
                                                             gamma):

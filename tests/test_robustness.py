@@ -274,6 +274,7 @@ def test_time_step_zero_chooses_the_cfl_limit(small_case):
     assert summary["max_courant"] < 0.3
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_goes_on_from_its_checkpoints(tmp_path):
     import os
 

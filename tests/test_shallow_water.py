@@ -26,6 +26,7 @@ def test_a_planar_release_slumps_at_the_speed_of_the_dam_break_with_a_front_cond
     assert run.front_thickness[-1] == pytest.approx((2 / (2 + froude)) ** 2, rel=2e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("froude", [1.0, 1.3])
 def test_a_planar_release_tends_to_the_similarity_solution(froude):
     run = shallow_water.release(1.0, 0.5, REDUCED, froude, 2000 * T_F, axisymmetric=False,
@@ -39,6 +40,7 @@ def test_a_planar_release_tends_to_the_similarity_solution(froude):
     assert np.max(np.abs(shape - validation.similarity_shape(froude, xi))[inner]) < 0.02
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("froude", [1.0, 1.3])
 def test_an_axisymmetric_release_tends_to_the_similarity_solution(froude):
     # The approach is slow and oscillating (the bore the front sends back; Grundy & Rottman
@@ -53,6 +55,7 @@ def test_an_axisymmetric_release_tends_to_the_similarity_solution(froude):
     assert run.exponent(1e5 * T_F, 2e5 * T_F) == pytest.approx(0.5, abs=0.01)
 
 
+@pytest.mark.slow
 def test_the_paper_column_is_resolved_by_its_default_cells():
     # What the validation quotes, the exponent over 2-8 t_f and D(5 t_f), changes by less
     # than 1e-3 from 200 to 400 cells.

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from conftest import write_case
 
 
+@pytest.mark.slow
 @given(
     spacing=st.sampled_from([0.05, 0.1, 0.2]),
     time_step=st.floats(1e-4, 5e-3),

@@ -21,6 +21,7 @@ def swept(small_case, tmp_path):
     return sweep(small_case, [0.5, 0.9], output_root=tmp_path / "runs", progress=False)
 
 
+@pytest.mark.slow
 def test_tables_agree_with_the_runs(swept, small_case, tmp_path, monkeypatch):
     rows = read_table(swept.directory / "table2.csv")
     assert [float(r["CR"]) for r in rows] == [0.5, 0.9]
@@ -52,6 +53,7 @@ def test_markdown_tables_and_figures(swept):
         assert (swept.directory / name).stat().st_size > 5000
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_resumes(small_case, tmp_path):
     root = tmp_path / "runs"
     first = sweep(small_case, [0.5, 0.9], output_root=root, progress=False)
@@ -65,6 +67,7 @@ def test_interrupted_sweep_resumes(small_case, tmp_path):
     assert sorted(again.results) == [0.5, 0.7, 0.9]
 
 
+@pytest.mark.slow
 def test_changed_case_is_run_again(small_case, tmp_path):
     root = tmp_path / "runs"
     sweep(small_case, [0.5], output_root=root, progress=False)
@@ -74,6 +77,7 @@ def test_changed_case_is_run_again(small_case, tmp_path):
     assert again.results[0.5].summary["case_values"]["av_alpha"] == 0.2
 
 
+@pytest.mark.slow
 def test_a_run_from_before_a_variable_existed_is_reused_at_its_default(small_case, tmp_path):
     root = tmp_path / "runs"
     first = sweep(small_case, [0.5], output_root=root, progress=False)
@@ -96,6 +100,7 @@ def test_a_run_from_before_a_variable_existed_is_reused_at_its_default(small_cas
     assert not is_finished(case, directory)
 
 
+@pytest.mark.slow
 def test_a_run_by_another_build_of_the_solver_is_not_reused(small_case, tmp_path):
     root = tmp_path / "runs"
     first = sweep(small_case, [0.5], output_root=root, progress=False)
@@ -109,6 +114,7 @@ def test_a_run_by_another_build_of_the_solver_is_not_reused(small_case, tmp_path
     assert sweep(small_case, [0.5], output_root=root, progress=False).reused == []
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_local_table(small_case, tmp_path):
     distributed = pytest.importorskip("distributed")
     local = sweep(small_case, [0.5, 0.9], output_root=tmp_path / "local", progress=False)
@@ -122,6 +128,7 @@ def test_dask_cluster_gives_the_local_table(small_case, tmp_path):
     assert a == b
 
 
+@pytest.mark.slow
 def test_command_line_sweep(small_case, tmp_path):
     import subprocess
     import sys

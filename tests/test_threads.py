@@ -35,6 +35,7 @@ SCENES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scene", sorted(SCENES))
 def test_one_to_four_threads_agree_to_the_bit(executable, tmp_path, scene):
     case = write_case(tmp_path, SCENES[scene] + "\n&output progress = .false. /\n",
@@ -74,6 +75,7 @@ def _summary_threads(executable, case, work, env):
     return summary["threads"], summary["threads_chosen_by"]
 
 
+@pytest.mark.slow
 def test_a_thread_count_given_stays_and_none_given_follows_the_size(executable, small_case,
                                                                   tmp_path):
     # The small case has 100 particles, far under the 1,000 a thread needs.

@@ -155,6 +155,7 @@ CIRCULAR_SMALL = FLOATING_SMALL.replace(
     "spread_centre = 0.5,").replace("eos_b = 2.0e4 /", "eos_b = 2.0e4, variable_smoothing = .false. /")
 
 
+@pytest.mark.slow
 def test_paper_workflow_with_four_models(tmp_path):
     from pyslick.sweep import slick_run, sweep, write_model_comparison
 
@@ -192,6 +193,7 @@ def test_paper_workflow_with_four_models(tmp_path):
     assert all(path.is_file() for path in files)
 
 
+@pytest.mark.slow
 def test_the_shallow_water_table_and_figure_of_a_small_planar_run(tmp_path):
     # The floating section's table and figure: the model of the run's release at Fr = 1
     # and at another Fr, then the run, as far as it went.
