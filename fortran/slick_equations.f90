@@ -346,6 +346,7 @@ contains
     if (model%levels > 1) call couple_levels(rates%coupling, pairs, particles%level, n, &
                                              rates%volume, particles%density, &
                                              rates%pressure_over_rho2, &
+                                             model%uncoupled_surface, &
                                              particles%smoothing_length, rates%pressure_force)
 
     !$omp do schedule(static)

@@ -15,11 +15,14 @@
 !> consistent operators alike). It is not antisymmetric in the pair: the momentum it
 !> adds is measured (docs/validation.md).
 !>
-!> A particle at a free surface is left as it is: its partners' first moment |E_a| h_a
-!> is about 0.6 in the surface's row of a lattice (the support cut off), 0.05-0.12 where
-!> two lattices meet inside the fluid; above `surface_moment` the sum's response is the
-!> surface's own (with the correction, the oil's nose split by the layer criterion
-!> lost its surface pressure and the floating slick stopped at 1.1 s).
+!> With the layer criterion (`uncoupled_surface`), particles at a free surface are left
+!> as they are: their partners' first moment |E_a| h_a is about 0.6 in a lattice's
+!> surface row (the support cut off), 0.05-0.12 where two lattices meet inside the fluid,
+!> and above `surface_moment` the sum's response is the surface's own. Its split layer
+!> is the free surface: coupled there, the split nose of the floating slick at dx = 0.08
+!> m lost its surface pressure and the run stopped at 1.0 s. The bands by depth meet
+!> a free surface only where water rises through one, and couple it: left out, the
+!> floating slick's front's Froude number fell 10 % (docs/notes/2026-12-22-levels.md).
 !>
 !> The particles and their pairs are found at each build of the neighbour list; each
 !> such particle then sums its own pairs in a fixed order, so any thread count gives the
@@ -55,15 +58,16 @@ contains
   !> away as in the sum (with P_ref = P_a, the difference form, nothing did, and the
   !> particles at a boundary in flow paired up). `p_rho2` is (P - P_s)/rho^2; the first
   !> `moving` particles move (only they are coupled: a fixed partner receives nothing);
-  !> particles at a free surface (|E_a| h_a > surface_moment) are not.
+  !> with `uncoupled_surface`, particles at a free surface are not (the module's head).
   !> Inside a parallel region: each coupled particle sums its own pairs in their order,
   !> so any thread count gives the same bits.
   subroutine couple_levels(coupling, pairs, level, moving, volume, density, p_rho2, &
-                           smoothing_length, pressure_force)
+                           uncoupled_surface, smoothing_length, pressure_force)
     type(level_coupling), intent(inout) :: coupling
     type(pair_list), intent(in) :: pairs
     integer, intent(in) :: level(:), moving
     real(wp), intent(in) :: volume(:), density(:), p_rho2(:), smoothing_length(:)
+    logical, intent(in) :: uncoupled_surface
     real(hp), intent(inout) :: pressure_force(:, :)
     integer :: c, e, k, a, b
     real(hp) :: zeroth(dims), mean(2)
@@ -84,7 +88,7 @@ contains
                                   * [real(p_rho2(b), hp) * density(b)**2, 1.0_hp]
         end associate
       end do
-      if (norm2(zeroth) * smoothing_length(a) > surface_moment) cycle
+      if (uncoupled_surface .and. norm2(zeroth) * smoothing_length(a) > surface_moment) cycle
       if (mean(2) > 0.0_hp) pressure_force(a, :) = pressure_force(a, :) &
         + 2.0_hp * mean(1) / (mean(2) * density(a)) * zeroth
     end do

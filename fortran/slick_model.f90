@@ -25,6 +25,9 @@ module slick_model
     !> Levels of resolution of the water (slick_refinement); with more than one the
     !> pressure sum is coupled across them (slick_level_coupling).
     integer :: levels = 1
+    !> Whether the coupling leaves out particles at a free surface (the layer criterion's:
+    !> its split layer is the free surface; slick_level_coupling).
+    logical :: uncoupled_surface = .false.
     logical :: cspm_gradient = .true.         !< divide the pressure term by the moments
     logical :: laminar_viscosity = .true.     !< the viscous term of Eq. 2
     logical :: variable_smoothing = .true.    !< Eq. 5

@@ -42,6 +42,7 @@ contains
       split_water_of(case, phases), water_level(case), &
       -(wall_layers(case) + 1) * bottom_spacing(case))
     model%levels = case%scene%water_levels + refinements(case)
+    model%uncoupled_surface = case%scene%layer_particles > 0
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))
