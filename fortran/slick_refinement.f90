@@ -456,9 +456,8 @@ contains
   !> Whether a particle of level `level` at (x, y) stands below its band by a support of
   !> the next coarser level, up and to either side: where a merge is not undone by the
   !> next split, nor repeated by water that moves up and down about a floor (with one
-  !> coarser spacing, the floating slick's water at its levels' floors was split and
-  !> merged back 295 times by 5 t_f, the merges took 6.6 J per m and its front's Froude
-  !> number fell 10 %).
+  !> coarser spacing, the floating slick at dx = 0.02 m merged 295 times by 5 t_f and
+  !> the merges took 6.6 J per m; with a support, 138 times and 1.0 J).
   pure logical function below_band(map, x, y, level)
     type(level_map), intent(in) :: map
     real(dp), intent(in) :: x, y
