@@ -35,16 +35,17 @@ module slick_refinement
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
-  public :: refine_particles, coarsen_particles, follow_layer, oil_level, layer_floor
+  public :: refine_particles, coarsen_particles, follow_layer, layer_floor
 
   !> Where each level belongs. Level k has the spacing `spacing` 2^k; the scene is laid
-  !> from level `base` (particle_spacing) down, the finer levels below it those the
-  !> layer criterion may refine to. A water particle at (x, y) belongs to band level k
-  !> (k >= base) where floor(k) <= y < floor(k - 1), the floors those of the column's
-  !> region (near_low <= x < near_high) or of the water beyond it; where the layer
-  !> criterion is on (layer_particles > 0), an oil particle belongs to its bin's layer
-  !> level, and a water particle above its bin's layer floor to the finer of that and
-  !> its band's. One level: uniform spacing, no refinement.
+  !> at level `base` (particle_spacing) and the coarser ones, the levels below base
+  !> those the layer criterion may refine to. A water particle at (x, y) belongs to band
+  !> level k (k >= base) where floor(k) <= y < floor(k - 1), the floors those of the
+  !> column's region (near_low <= x < near_high) or of the water beyond it; where the
+  !> layer criterion is on (layer_particles > 0), an oil particle belongs to its bin's
+  !> layer level, and a water particle under a refined bin to each level from the bin's
+  !> to base above that level's floor (layer_floor), if finer than its band's. One
+  !> level: uniform spacing, no refinement.
   type :: level_map
     integer :: levels = 1                      !< levels 0..levels - 1
     integer :: base = 0                        !< the level of particle_spacing
