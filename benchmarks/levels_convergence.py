@@ -3,8 +3,8 @@
 deep again below) at several finest spacings, to 5 t_f. Reports each run's moving
 particles and time loop, the extent (interpolated) at 1-5 t_f, D(t_f) and the front's
 mean Froude number over 2-5 t_f; the change from each spacing to the next finer; with
-three spacings in ratio 2 that change monotonically, the observed order and the
-Richardson value of each. Writes
+three spacings in ratio 2 that change monotonically, the observed order, and where it
+is at least 1/2 the Richardson value. Writes
 the table to benchmarks/levels_convergence.json (or --output).
 
     python benchmarks/levels_convergence.py --dx 0.04 0.02 0.01     # ~1 h on one thread
@@ -48,7 +48,8 @@ def main() -> None:
                             args.far, args.near)
         row = levels.measures(result)
         del row["time_s"], row["extent_interpolated_m"]
-        runs.append({"dx_m": dx, "status": result.status, **row})
+        runs.append({"dx_m": dx, "status": result.status,
+                     "solver_digest": result.summary.get("solver_digest"), **row})
     quantities = {f"extent {k} t_f (m)": (lambda r, k=k: r["extent_m"].get(k)) for k in levels.T_F}
     quantities["D(t_f) (m)"] = lambda r: r["diameter_t_f_m"]
     quantities["front Fr, 2-5 t_f"] = lambda r: r["froude_2_5"]
@@ -67,10 +68,12 @@ def main() -> None:
             continue
         changes = [f"{(b / a - 1) * 100:+.1f} %" for a, b in zip(values, values[1:])]
         order = richardson = None
-        # Richardson's value only where the two changes have one sign (monotone).
+        # The order where the two changes have one sign (monotone); Richardson's value only
+        # where that order is at least 1/2 (below it the runs are not near their limit).
         if len(values) == 3 and (values[1] - values[0]) * (values[2] - values[1]) > 0:
             order = validation.observed_order(*values)
-            richardson = validation.richardson(*values)
+            if order >= 0.5:
+                richardson = validation.richardson(*values)
             table["orders"][name] = {"order": order, "richardson": richardson}
         print(f"| {name} | " + " | ".join(f"{v:.4f}" for v in values) + f" | "
               f"{', '.join(changes)} | {'' if order is None else f'{order:.2f}'} | "
