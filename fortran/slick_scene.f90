@@ -3,7 +3,8 @@
 !> fixed particles under the plane, or a moving layer), the planes, and the SPH model.
 module slick_scene
   use slick_kinds, only: dp, hp, wp, dims
-  use slick_case, only: case_config, effective_gravity, draft_of, water_level, refinements
+  use slick_case, only: case_config, effective_gravity, draft_of, water_level, refinements, &
+                        scene_levels
   use slick_model, only: sph_model
   use slick_phases, only: phase_table, add_phase, interaction_wall, interaction_symmetry, &
                           interaction_axis, moving_phase_count
@@ -41,7 +42,7 @@ contains
     if (case%sph%hydrostatic_split > 0.0_dp) model%split = tabulate_rest_column( &
       split_water_of(case, phases), water_level(case), &
       -(wall_layers(case) + 1) * bottom_spacing(case))
-    model%levels = case%scene%water_levels + refinements(case)
+    model%levels = scene_levels(case)
     model%uncoupled_surface = case%scene%layer_particles > 0
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
@@ -70,7 +71,7 @@ contains
     integer :: k
     real(dp) :: coarsest, low, reach
     map%base = refinements(case)
-    map%levels = map%base + case%scene%water_levels
+    map%levels = scene_levels(case)
     map%spacing = case%scene%finest_spacing
     map%phase = findloc(phases%name(1:phases%count), moving_water, 1)
     allocate (map%floor_height(0:map%levels - 1, 2))

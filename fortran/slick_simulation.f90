@@ -9,7 +9,7 @@ module slick_simulation
                               checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
   use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction, &
-                        refinements
+                        scene_levels
   use slick_fay, only: paper_fay_diameter
   use slick_profile, only: thickness_profile, slick_extent, interpolated_extent
   use slick_particles, only: particle_set
@@ -576,8 +576,7 @@ contains
     entries(36) = text_entry('threads_chosen_by', record%threads_chosen_by)
     entries(37) = text_entry('solver_digest', solver_digest)
     ! The moving particles of each level at the end (one level: all of them).
-    per_level = particles_per_level(record%particles, case%scene%water_levels &
-                                    + refinements(case))
+    per_level = particles_per_level(record%particles, scene_levels(case))
     entries(38)%key = 'particles_per_level'
     write (entries(38)%value, '("[",*(i0,:,", "))') nint(per_level)
     entries(38)%value = trim(entries(38)%value)//']'
