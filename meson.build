@@ -6,7 +6,7 @@ project('pyslick', 'fortran', 'c',
 
 # Generated modules (fypp) keep their table rows on one line each. The pair loops call
 # one small routine per term (slick_pair_loops); at gfortran's default inlining limit
-# they stay calls, and cr092 runs 1.7 times slower (docs/performance.md).
+# they stay calls, and the pair loops run much slower (docs/performance.md measures it).
 fortran_flags = ['-fimplicit-none', '-ffree-line-length-none',
                  '--param', 'max-inline-insns-auto=150']
 add_project_arguments(fortran_flags, language: 'fortran')

@@ -301,7 +301,7 @@ contains
       associate (rho0 => phases%rest_density(p), b => phases%eos_b(p), &
                  gamma => phases%eos_gamma(p), tension => phases%tension(p))
         ! Threaded although it is O(N): a serial pass here leaves the other thread
-        ! waiting (5 % of a step at 1e5 particles on two threads).
+        ! waiting for a measurable part of a step.
         !$omp parallel do schedule(static)
         do a = particles%first(p), particles%last(p)
           particles%pressure(a) = tait_pressure(rho0, b, gamma, particles%density(a))

@@ -2,18 +2,18 @@
 !> (rest density, Tait equation of state, viscosity), whether it moves, and how it
 !> interacts with every other phase.
 !>
-!> Five interactions cover the scenes: two particles of one fluid (the paper's
+!> Six interactions cover the scenes: two particles of one fluid (the paper's
 !> equations), of two fluids (the multiphase forms, which do not mix the densities of
-!> the phases), and a moving particle with a fixed one, of three kinds: a boundary (the
+!> the phases), and a moving particle with a fixed one, of four kinds: a boundary (the
 !> fixed particle takes the moving one's pressure: the paper's still water), a wall (it
 !> takes the moving one's pressure plus the hydrostatic difference between them, so that
-!> a fluid at rest stays at rest against it: the tank of moving water), and a symmetry
+!> a fluid at rest stays at rest against it: the tank of moving water), a symmetry
 !> plane (a wall that also takes the moving particle's velocity mirrored: the half of a
-!> symmetric scene), and the axis of the circular slick (a symmetry plane whose image
-!> also pulls: slick_pair_loops' pressure_axis). Each has its own pair list and its own pair loop
-!> (slick_pair_loops), chosen from this table before the time loop. A new phase is a new
-!> row; a new kind of interaction is a new constant, a pair loop and a line in
-!> interaction_of.
+!> symmetric scene), and the axis of the circular slick (the image of a particle beyond
+!> the axis, which acts as the other fluid's particle would). Each has its own pair list
+!> and its own pair loops (slick_pair_loops), chosen from this table before the time
+!> loop. A new phase is a new row; a new kind of interaction is a new constant, a row in
+!> slick_pair_loops' INTERACTIONS and a line in interaction_of.
 module slick_phases
   use slick_kinds, only: dp
   implicit none
@@ -22,7 +22,6 @@ module slick_phases
   public :: interaction_none, interaction_same_fluid, interaction_other_fluid
   public :: interaction_boundary, interaction_wall, interaction_symmetry, interaction_axis
   public :: interaction_count
-  public :: interaction_names
   public :: partner_receives, phase_acting_as, moving_phase_count
 
   integer, parameter :: max_phases = 4
@@ -34,8 +33,6 @@ module slick_phases
   integer, parameter :: interaction_symmetry = 5
   integer, parameter :: interaction_axis = 6
   integer, parameter :: interaction_count = 6
-  character(len=*), parameter :: interaction_names(interaction_count) = &
-    [character(len=11) :: 'same fluid', 'other fluid', 'boundary', 'wall', 'symmetry', 'axis']
   !> Whether the second particle of a pair receives its share (a fixed one does not).
   logical, parameter :: partner_receives(interaction_count) = [.true., .true., .false., &
                                                                .false., .false., .false.]

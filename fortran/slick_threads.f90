@@ -11,8 +11,8 @@ module slick_threads
   private
   public :: request_threads, threads_for_run, automatic_thread_count
 
-  !> cr092's 2,500 particles run 1.5x faster on two threads than on one; 1,024 run 1.5x
-  !> slower (docs/benchmarks.md): a thread needs about a thousand particles of work.
+  !> A thread needs about a thousand particles of work to pay for its barriers
+  !> (docs/benchmarks.md measures it).
   integer, parameter :: particles_per_thread = 1000
 
   integer :: requested = 0          !< threads the caller asked for; 0 = not asked

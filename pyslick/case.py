@@ -1,6 +1,6 @@
 """Case files: Fortran namelists read and written with f90nml, checked by the solver.
 
-The solver (fortran/slick_case.f90) is the one authority on which variables exist, their
+The solver (fortran/slick_case.fypp) is the one authority on which variables exist, their
 defaults and their allowed ranges; this module asks it rather than keeping a second list.
 """
 
