@@ -11,6 +11,7 @@ import functools
 import os
 import re
 import tempfile
+import threading
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -20,6 +21,13 @@ from .errors import CaseError
 
 #: Short names accepted as overrides, for the variables users change most.
 ALIASES = {"cr": "restitution"}
+
+
+#: The solver keeps state in its modules (the namelist being read, the threads asked
+#: for, the signal handlers): one call that reads a case at a time in a process. A run
+#: from another Python thread waits for the one in progress, so concurrent runs give
+#: what sequential ones give.
+solver_lock = threading.Lock()
 
 
 def _api():
@@ -48,7 +56,8 @@ def check_file(path: str | os.PathLike[str], label: str | None = None) -> None:
     """Let the solver read and check a case file; raise CaseError with its message."""
     from .errors import error_for_status
 
-    status, message = _api().check(_c_text(path), _c_text(label or str(path)))
+    with solver_lock:
+        status, message = _api().check(_c_text(path), _c_text(label or str(path)))
     if status != 0:
         raise error_for_status(int(status), _text(message))
 
@@ -59,8 +68,10 @@ def effective_case(path: str | os.PathLike[str], label: str | None = None) -> f9
 
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         destination = Path(scratch) / "effective.nml"
-        status, message = _api().write_effective(_c_text(path), _c_text(label or str(path)),
-                                                 _c_text(destination))
+        with solver_lock:
+            status, message = _api().write_effective(_c_text(path),
+                                                     _c_text(label or str(path)),
+                                                     _c_text(destination))
         if status != 0:
             raise error_for_status(int(status), _text(message))
         return f90nml.read(destination)

@@ -7,7 +7,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from .case import Case, _api, _c_text, _text
+from .case import Case, _api, _c_text, _text, solver_lock
 from .errors import CaseError, error_for_status
 from .result import Result, load_result
 
@@ -28,7 +28,9 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     results so far), OutputError when the run directory cannot be written. `threads` sets
     the OpenMP threads of this run; without it, OMP_NUM_THREADS if set, else the
     processors idle at the start, at most one per 1,000 moving particles (the summary's
-    ``threads`` and ``threads_chosen_by`` say what the run took).
+    ``threads`` and ``threads_chosen_by`` say what the run took). Calls from several
+    Python threads run one after another (the solver's state is per process); use
+    processes (``pyslick.sweep``) for runs side by side.
     """
     if not isinstance(case, Case):
         case = Case.load(case)
@@ -38,14 +40,16 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
                                 or threads < 1):
         raise CaseError(f"{case.label}: threads={threads!r}: give a whole number >= 1")
-    # 0: the run chooses (OMP_NUM_THREADS if set, else the idle processors and its size).
-    api.set_threads(threads or 0)
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         # The solver checks the run name; the scratch file only needs a name of its own.
         path = case.write(Path(scratch) / f"{case.name.replace('/', '_')}.nml")
-        # The solver runs without the GIL (f2py threadsafe): other threads go on.
-        status, message, directory = api.run(_c_text(path), _c_text(case.label), int(quiet),
-                                             int(resume))
+        with solver_lock:
+            # 0: the run chooses (OMP_NUM_THREADS if set, else the idle processors and
+            # its size).
+            api.set_threads(threads or 0)
+            # The solver runs without the GIL (f2py threadsafe): other threads go on.
+            status, message, directory = api.run(_c_text(path), _c_text(case.label),
+                                                 int(quiet), int(resume))
     if status != 0:
         raise error_for_status(int(status), _text(message))
     # The files are the one way results come back: the same as the executable's.

@@ -93,3 +93,39 @@ def test_a_thread_count_given_stays_and_none_given_follows_the_size(executable, 
                             text=True, timeout=600, env=env)
     assert python.stdout.splitlines() == ["2 caller", "1 idle processors and size"], \
         python.stderr
+
+
+def test_runs_from_two_python_threads_run_one_after_the_other(small_case, tmp_path):
+    """The solver keeps module state: a run from a second Python thread waits for the one
+    in progress, and both give what they give alone."""
+    import threading
+    import time
+
+    import pyslick
+    from pyslick.case import solver_lock
+
+    finished: dict[str, float] = {}
+
+    def run(name: str, cr: float, end: float) -> None:
+        pyslick.run(small_case, quiet=True, threads=1, output_root=str(tmp_path / "runs"),
+                    run_name=name, restitution=cr, end_time=end)
+        finished[name] = time.monotonic()
+
+    for name, cr, end in (("alone_long", 0.5, 1.0), ("alone_short", 1.0, 0.05)):
+        run(name, cr, end)
+    long = threading.Thread(target=run, args=("together_long", 0.5, 1.0))
+    long.start()
+    # The long run is in the solver once it has written its case file.
+    while not (tmp_path / "runs" / "together_long" / "case.nml.part").exists() \
+            and long.is_alive():
+        time.sleep(0.001)
+    assert solver_lock.locked()
+    run("together_short", 1.0, 0.05)
+    long.join()
+    # Run side by side, the short run would end long before the long one.
+    assert finished["together_short"] > finished["together_long"]
+    runs = tmp_path / "runs"
+    for suffix in ("long", "short"):
+        for name in ("series.csv", "particles.csv"):
+            assert ((runs / f"together_{suffix}" / name).read_bytes()
+                    == (runs / f"alone_{suffix}" / name).read_bytes())
