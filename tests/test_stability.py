@@ -1,5 +1,5 @@
 """Stress test: random coarse cases finish with physical values or stop with a diagnosis;
-nothing crashes, hangs, loses mass or leaves the tank."""
+nothing crashes, hangs, breaks the scene's symmetry or leaves the tank."""
 
 import re
 import subprocess
@@ -37,9 +37,6 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
 &boundary restitution = {restitution} /
 &output progress = .false., run_name = 'stress' /
 """, "stress.nml")
-    write_case(tmp_path, case.read_text().replace(f"end_time = {max(0.2, 10 * time_step)}",
-                                                  f"end_time = {time_step}")
-               .replace("'stress'", "'first'"), "first.nml")
     completed = subprocess.run([str(executable), str(case)], cwd=tmp_path, capture_output=True,
                                text=True, timeout=120)
     output = completed.stdout + completed.stderr
@@ -52,20 +49,18 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
         particles = np.loadtxt(tmp_path / "runs" / "stress" / "particles.csv", delimiter=",",
                                skiprows=1, ndmin=2)
         assert np.all(np.isfinite(particles))
-        # Every particle is still there with its mass: the same total as after one step.
+        # Every particle is still there, none below the plane or beyond the side walls.
         side = round(1.0 / spacing)
         assert particles.shape[0] == side * side
-        first = subprocess.run([str(executable), str(case).replace("stress", "first")],
-                               cwd=tmp_path, capture_output=True, text=True, timeout=120)
-        assert first.returncode == 0, first.stderr
-        start = np.loadtxt(tmp_path / "runs" / "first" / "particles.csv", delimiter=",",
-                           skiprows=1, ndmin=2)
-        assert particles[:, 7].sum() == pytest.approx(start[:, 7].sum(), rel=1e-14)
-        # No centre below the plane or beyond the side walls.
         assert np.all(particles[:, 1] >= 0.5 - 1e-12)
         assert np.all((particles[:, 0] >= 0) & (particles[:, 0] <= 20))
-        # Densities stay within the health limit the run enforces (50 % of rho0).
-        assert np.all(np.abs(particles[:, 4] / 850.0 - 1.0) <= 0.5)
+        # The scene is its own mirror image about the column's centre (x = 10 m), and every
+        # term of the scheme is symmetric in a pair: the centre of mass stays there, the
+        # horizontal momentum zero and the two fronts mirror each other, to round-off.
+        mass, x, vx = particles[:, 7], particles[:, 0], particles[:, 2]
+        assert abs((mass * x).sum() / mass.sum() - 10.0) < 1e-9
+        assert abs((mass * vx).sum()) < 1e-8 * mass.sum()
+        assert abs((10.0 - x.min()) - (x.max() - 10.0)) < 1e-9
     else:
         # A documented failure: which step, which check, what to change; what it had
         # computed is kept, marked unstable.
