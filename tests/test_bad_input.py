@@ -4,6 +4,7 @@ from the executable, the same message as an exception from Python, no traceback.
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import pyslick
@@ -195,7 +196,17 @@ def test_every_command_and_argument_has_help():
 
 
 @pytest.mark.parametrize("path", sorted(CASES.glob("*.nml")), ids=lambda p: p.name)
-def test_every_shipped_case_is_accepted(path):
-    from pyslick.case import check_file
+def test_every_shipped_case_steps(path, tmp_path):
+    """Each shipped case is accepted and takes its first 2 ms (15-20 steps) without a warning
+    or a diagnosis, every value finite, every particle it set up still there."""
+    from pyslick.case import Case
 
-    check_file(path)
+    case = Case.load(path).replace(end_time=2e-3, output_root=str(tmp_path), progress=False)
+    result = pyslick.run(case, threads=1)
+    summary = result.summary
+    assert summary["status"] == "completed"
+    assert summary["warning"] == "" and summary["diagnosis"] == ""
+    assert summary["end_time_s"] >= 2e-3 and summary["steps"] >= 10
+    particles = np.loadtxt(result.directory / "particles.csv", delimiter=",", skiprows=1)
+    assert np.all(np.isfinite(particles))
+    assert len(particles) == summary["oil_particles"] + summary["water_particles"]

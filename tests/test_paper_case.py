@@ -28,10 +28,11 @@ def test_cr092_end_to_end(executable, tmp_path, precision):
     assert summary["steps"] == int(np.ceil(t_f / 1.41e-4)) == 5847
     assert summary["end_time_s"] == pytest.approx(t_f, abs=1.41e-4)
     assert summary["warning"] == ""
-    # Fay's diameter at the end time, from pyslick.fay and from the solver.
+    # Fay's diameter at the end time, Eq. 8 by hand: D = 2 k1 (Delta g V t^2)^(1/4) with
+    # k1 = 1.14, Delta = 0.15 and V = pi/4 m3 (a 1 m x 1 m cylinder).
+    t = summary["end_time_s"]
     assert summary["fay_diameter_m"] == pytest.approx(
-        fay.gravity_inertial_diameter(summary["end_time_s"], np.pi / 4, 850.0, 1000.0),
-        rel=1e-12)
+        2 * 1.14 * (0.15 * 9.81 * np.pi / 4 * t**2) ** 0.25, rel=1e-12)
     series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1)
     assert series.shape == (5848, 6)
     assert series[0, 1] == pytest.approx(0.98)  # the outermost centres of the column
