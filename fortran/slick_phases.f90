@@ -53,6 +53,9 @@ module slick_phases
     integer :: fixed_as(max_phases) = interaction_boundary
     !> interaction(p, q): how a particle of phase p is acted on by one of phase q.
     integer :: interaction(max_phases, max_phases) = interaction_none
+    !> The phase whose spreading the run measures (the oil): the diameter, fronts,
+    !> thickness profile and wall watch are of its particles.
+    integer :: spreading = 0
   end type phase_table
 
 contains

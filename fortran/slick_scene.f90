@@ -157,6 +157,7 @@ contains
     associate (f => case%fluid, p => case%sph)
       call add_phase(phases, 'oil', .true., f%oil_density, p%eos_b, p%eos_gamma, &
                      f%oil_viscosity)
+      phases%spreading = phases%count
       select case (case%scene%water)
       case ('static')
         call add_phase(phases, 'still_water', .false., f%water_density, p%eos_b, &

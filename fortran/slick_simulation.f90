@@ -1,89 +1,34 @@
-!> A whole run: the scene from the case, the time loop with its diagnostics and progress
-!> lines, and the run directory with its outputs.
+!> A whole run: the scene from the case, the time loop, and the run directory with its
+!> outputs. What the run records along the way is slick_observers'.
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
-  use slick_kinds, only: dp, hp, wp, i8, dims, message_length, path_length, precision_name
+  use slick_kinds, only: dp, i8, precision_name
   use slick_status, only: status_ok, status_output_failed, status_interrupted, status_unstable
   use slick_namelist, only: read_text_file
-  use slick_checkpoint, only: write_checkpoint, read_checkpoint, case_fingerprint, &
-                              checkpoint_file
+  use slick_checkpoint, only: read_checkpoint, case_fingerprint, checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
   use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction, &
                         scene_levels
   use slick_fay, only: paper_fay_diameter
-  use slick_profile, only: thickness_profile, slick_extent, interpolated_extent
   use slick_particles, only: particle_set
   use slick_scene, only: build_model, build_phases, build_particles, build_planes, &
                          build_level_map
-  use slick_axis, only: ring_length
   use slick_equations, only: equation_of_state
   use slick_integrator, only: solver_state, start_solver, advance, integrator_id
-  use slick_output, only: write_series, write_particles, write_snapshot, write_summary, &
-                          summary_entry, partial_suffix
+  use slick_output, only: write_series, write_particles, write_summary, summary_entry, &
+                          partial_suffix
   use slick_files, only: make_directories, replace_file, remove_file, remove_matching, &
                          absolute_path
   use slick_kernels, only: kernel_support_factor
-  use slick_boundary, only: distance_to_plane
-  use slick_health, only: health_limits, health_record, check_health
+  use slick_health, only: health_limits, check_health
   use slick_threads, only: threads_for_run
   use slick_build, only: solver_digest
+  use slick_observers, only: run_record, run_observers, start_observers, observe_step, &
+                             store_row, store_profile, take_snapshot, take_checkpoint, &
+                             series_columns, profile_names, particles_per_level, seconds_since
   implicit none
   private
-  public :: run_record, run_case, slick_diameter, time_step_limit, series_names, profile_names
-
-  type :: run_record
-    integer :: oil_particles = 0
-    integer :: moving_particles = 0          !< oil and moving water: the work of a step
-    integer :: threads = 1                   !< OpenMP threads of the run
-    character(len=32) :: threads_chosen_by = ''  !< slick_threads' threads_for_run
-    integer :: water_particles = 0
-    integer :: steps = 0
-    integer :: collisions = 0
-    integer :: neighbour_builds = 0          !< how often the neighbour list was rebuilt
-    integer :: level_splits = 0              !< particles the levels split
-    integer :: level_merges = 0              !< particles the levels' merges made
-    real(dp) :: merge_energy_lost = 0.0_dp   !< J (per m in 2D), the merges' kinetic energy
-    !> One row per stored step, the columns of series_names.
-    real(dp), allocatable :: series(:, :)
-    !> The oil's thickness profiles: rows (time s, x m, thickness m), profile_rows of them.
-    real(dp), allocatable :: profile(:, :)
-    integer :: profile_rows = 0
-    type(particle_set) :: particles          !< the state at the end of the run
-    real(dp) :: wall_time = 0.0_dp           !< s, set-up, time loop and output
-    real(dp) :: loop_time = 0.0_dp           !< s, the time loop alone
-    type(health_record) :: health            !< extremes the health checks saw
-    real(dp) :: time_step = 0.0_dp           !< s, the step the run used
-    real(dp) :: stable_time_step = 0.0_dp    !< s, the limit checked before the run
-    real(dp) :: fay_final = 0.0_dp           !< m, Fay's diameter at the final time
-    integer :: resumed_from_step = 0         !< the checkpoint's step, 0 for a fresh run
-    integer :: interrupted_by = 0            !< the signal that stopped the run, or 0
-    character(len=message_length) :: warning = ''
-    !> What stopped the run before its end: status_unstable (a health check) or
-    !> status_output_failed (a snapshot or checkpoint that could not be written); 0 when
-    !> nothing did.
-    integer :: stopped_by = status_ok
-    !> Why it stopped ('' when nothing stopped it).
-    character(len=message_length) :: diagnosis = ''
-    !> When the oil first came within a kernel support of a side wall, s (-1: never).
-    real(dp) :: wall_reached = -1.0_dp
-    character(len=path_length) :: directory = ''
-  end type run_record
-
-  !> The columns of series.csv: time (s), the paper's diameter D (twice the largest
-  !> distance of an oil particle from the spreading centre), the oil's leftmost and
-  !> rightmost centres (m), and the slick's extent from its thickness profile (m,
-  !> slick_profile): by whole bins, and where the profile interpolated between the bins'
-  !> centres crosses the threshold.
-  character(len=*), parameter :: series_names(6) = [character(len=24) :: 'time_s', &
-    'diameter_m', 'left_front_m', 'right_front_m', 'extent_m', 'extent_interpolated_m']
-  !> With levels of resolution, a column more per level: its moving particles
-  !> (level_<k>_particles, k = 0 the finest).
-  character(len=24), parameter :: level_column = 'level_#_particles'
-
-  !> The columns of profile.csv: the oil's thickness (m) against x (m, the bin's centre)
-  !> at each profile's time (s).
-  character(len=*), parameter :: profile_names(3) = [character(len=16) :: 'time_s', 'x_m', &
-    'thickness_m']
+  public :: run_record, run_case, time_step_limit
 
   !> The files a run leaves, and those pyslick draws from them; removed at the start of a
   !> fresh run so that no stale file survives (a resumed run keeps them until its own
@@ -106,20 +51,49 @@ contains
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
     type(solver_state) :: state
-    type(health_limits) :: limits
-    character(len=:), allocatable :: case_text, fingerprint
-    real(dp), allocatable :: thickness(:)
-    logical, allocatable :: touching(:)
-    integer :: total_steps, rows, next_progress, k
-    integer(i8) :: clock_start, clock_now, clock_rate, loop_start, progress_clock
-    integer :: progress_step
-    logical :: ok, echo
+    type(run_observers) :: watch
 
     status = status_ok
     message = ''
-    echo = case%output%progress
-    call system_clock(clock_start, clock_rate)
+    watch%echo = case%output%progress
+    call system_clock(watch%clock_start, watch%clock_rate)
+    call set_up_scene(case, state, record)
+    call open_run_directory(case, resume, record, watch%fingerprint, status, message)
+    if (status /= status_ok) return
+    call choose_time_step(case, state, record, watch%echo)
+    call start_observers(watch, case, state, record, &
+                         max(1, ceiling(case%time%end_time / state%time_step - 1.0e-9_dp)))
+    if (resume) then
+      call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, watch%fingerprint, &
+                           watch%total_steps, state, record%series, record%series_rows, &
+                           record%profile, record%profile_rows, record%health, status, message)
+      if (status /= status_ok) then
+        call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
+        return
+      end if
+      record%resumed_from_step = state%step
+    end if
+    if (watch%echo) write (output_unit, '(a,i0,a,i0,a,i0,a)') 'slick_sph: ', &
+      record%oil_particles, ' oil and ', record%water_particles, ' water particles, ', &
+      watch%total_steps, ' steps'
+    if (watch%echo .and. resume) write (output_unit, '(a,i0)') &
+      '  resumed from the checkpoint of step ', state%step
 
+    call time_loop(case, state, record, watch, status, message)
+    call keep_what_stopped(case, state, record, watch, status, message)
+    if (status /= status_ok) return
+    call close_record(case, state, record, watch)
+    call write_results(state, record, status, message)
+    if (status /= status_ok) return
+    call write_summary_and_status(case, state, record, watch, status, message)
+  end subroutine run_case
+
+  !> The phases, the model, the planes, the particles and the levels of the case, the
+  !> solver started on them, and the run's threads.
+  subroutine set_up_scene(case, state, record)
+    type(case_config), intent(in) :: case
+    type(solver_state), intent(inout) :: state
+    type(run_record), intent(inout) :: record
     state%phases = build_phases(case)
     state%model = build_model(case, state%phases)
     state%planes = build_planes(case)
@@ -134,10 +108,27 @@ contains
     state%skin = real(case%sph%neighbour_skin * kernel_support_factor &
                       * case%sph%smoothing_ratio * case%scene%particle_spacing, kind(state%skin))
     call start_solver(state)
-    record%oil_particles = state%particles%last(1)
-    record%moving_particles = state%particles%moving
-    record%water_particles = state%particles%count - state%particles%last(1)
+    associate (p => state%particles, oil => state%phases%spreading)
+      record%oil_particles = p%last(oil) - p%first(oil) + 1
+      record%moving_particles = p%moving
+      record%water_particles = p%count - record%oil_particles
+    end associate
+  end subroutine set_up_scene
 
+  !> The run directory made, a fresh run's old outputs removed, and the case as the run
+  !> reads it written there (case.nml.part until the run's results are written); the
+  !> fingerprint a checkpoint must carry to resume this run.
+  subroutine open_run_directory(case, resume, record, fingerprint, status, message)
+    type(case_config), intent(in) :: case
+    logical, intent(in) :: resume
+    type(run_record), intent(inout) :: record
+    character(len=:), allocatable, intent(out) :: fingerprint
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    character(len=:), allocatable :: case_text
+    logical :: ok
+    integer :: k
+    status = status_ok
     record%directory = trim(case%output%output_root)//'/'//trim(case%output%run_name)
     call make_directories(record%directory, ok)
     if (.not. ok) then
@@ -159,46 +150,44 @@ contains
     if (status /= status_ok) return
     ! A checkpoint resumes only in the build that wrote it: another one's numbers differ.
     fingerprint = 'solver '//solver_digest//new_line('a')//case_fingerprint(case_text)
+  end subroutine open_run_directory
 
+  !> The case's time step, or the stable one when it gives 0; a warning when the case's
+  !> exceeds the stable one.
+  subroutine choose_time_step(case, state, record, echo)
+    type(case_config), intent(in) :: case
+    type(solver_state), intent(inout) :: state
+    type(run_record), intent(inout) :: record
+    logical, intent(in) :: echo
     record%stable_time_step = time_step_limit(case, state%particles)
     if (case%time%time_step == 0.0_dp) state%time_step = record%stable_time_step
     record%time_step = state%time_step
-    limits = limits_of(case)
     if (state%time_step > record%stable_time_step) then
       write (record%warning, '(a,es10.3,a,es10.3,a)') 'time_step = ', state%time_step, &
         ' s exceeds the stability limit ', record%stable_time_step, &
         ' s (CFL, force and viscous limits of the initial state)'
       if (echo) write (output_unit, '(a)') 'warning: '//trim(record%warning)
     end if
+  end subroutine choose_time_step
 
-    total_steps = max(1, ceiling(case%time%end_time / state%time_step - 1.0e-9_dp))
-    rows = total_steps / case%output%series_every + 2
-    allocate (record%series(rows, size(series_columns(state%levels%levels))), &
-              record%profile(0, size(profile_names)))
-    rows = 0
-    call store_row()
-    if (resume) then
-      call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, &
-                           total_steps, state, record%series, rows, record%profile, &
-                           record%profile_rows, record%health, status, message)
-      if (status /= status_ok) then
-        call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
-        return
-      end if
-      record%resumed_from_step = state%step
-    end if
-    if (echo) write (output_unit, '(a,i0,a,i0,a,i0,a)') 'slick_sph: ', &
-      record%oil_particles, ' oil and ', record%water_particles, ' water particles, ', &
-      total_steps, ' steps'
-    if (echo .and. resume) write (output_unit, '(a,i0)') '  resumed from the checkpoint of step ', &
-      state%step
-    next_progress = 1 + (10 * state%step) / total_steps
-
-    call system_clock(loop_start)
-    progress_clock = loop_start
-    progress_step = state%step
+  !> Step to the end, checking the state's health and calling the observers after each
+  !> step; a failed check, a file that cannot be written or a signal ends the loop early.
+  subroutine time_loop(case, state, record, watch, status, message)
+    type(case_config), intent(in) :: case
+    type(solver_state), intent(inout) :: state
+    type(run_record), intent(inout) :: record
+    type(run_observers), intent(inout) :: watch
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    type(health_limits) :: limits
+    status = status_ok
+    limits = limits_of(case)
+    watch%next_progress = 1 + (10 * state%step) / watch%total_steps
+    call system_clock(watch%loop_start)
+    watch%progress_clock = watch%loop_start
+    watch%progress_step = state%step
     call catch_signals()
-    do while (state%step < total_steps)
+    do while (state%step < watch%total_steps)
       call advance(state)
       call check_health(limits, state%phases, state%particles, state%pairs, state%planes, &
                         state%time_step, state%step, state%step * state%time_step, &
@@ -213,31 +202,27 @@ contains
         message = trim(case%path)//': '//message
         exit
       end if
-      if (mod(state%step, case%output%series_every) == 0 .or. state%step == total_steps) &
-        call store_row()
-      if (case%output%profile_every > 0) then
-        if (mod(state%step, case%output%profile_every) == 0) call store_profile()
-      end if
-      if (case%output%snapshot_every > 0) then
-        if (mod(state%step, case%output%snapshot_every) == 0) call snapshot()
-        if (status /= status_ok) exit
-      end if
-      if (case%output%checkpoint_every > 0) then
-        if (mod(state%step, case%output%checkpoint_every) == 0) call checkpoint()
-        if (status /= status_ok) exit
-      end if
-      if (echo .and. state%step * 10 >= next_progress * total_steps) then
-        call progress_line()
-        next_progress = next_progress + 1
-      end if
+      call observe_step(watch, case, state, record, status, message)
+      if (status /= status_ok) exit
       record%interrupted_by = signal_requested()
       if (record%interrupted_by /= 0) exit
     end do
     call release_signals()
-    ! A run stopped by a health check or by a file it could not write keeps what it
-    ! computed: the series to the last good step, the state where it stopped
-    ! (particles.csv, and for a health check a VTK snapshot), and a summary marked
-    ! "unstable" or "failed" with the diagnosis; it then returns that status.
+  end subroutine time_loop
+
+  !> A run stopped by a health check or by a file it could not write keeps what it
+  !> computed: the series to the last good step, the state where it stopped
+  !> (particles.csv, and for a health check a VTK snapshot), and a summary marked
+  !> "unstable" or "failed" with the diagnosis; the status it returns comes with the
+  !> summary. An interrupted run leaves a checkpoint; only a checkpoint that cannot be
+  !> written returns a status here.
+  subroutine keep_what_stopped(case, state, record, watch, status, message)
+    type(case_config), intent(in) :: case
+    type(solver_state), intent(in) :: state
+    type(run_record), intent(inout) :: record
+    type(run_observers), intent(inout) :: watch
+    integer, intent(inout) :: status
+    character(len=*), intent(inout) :: message
     if (status /= status_ok) then
       record%stopped_by = status
       record%diagnosis = message
@@ -247,7 +232,7 @@ contains
           'end_time; lengthen tank_length)'
       status = status_ok
       if (record%stopped_by == status_unstable) then
-        call snapshot()
+        call take_snapshot(state, record, status, message)
         if (status /= status_ok) then
           record%diagnosis = trim(record%diagnosis)//'; and '//message
           status = status_ok
@@ -257,57 +242,83 @@ contains
     if (record%interrupted_by /= 0) then
       ! The checkpoint first, with the series as an uninterrupted run has it; then the
       ! row of the step reached, for the files written now.
-      call checkpoint()
+      call take_checkpoint(watch, case, state, record, status, message)
       if (status /= status_ok) return
-      if (record%series(rows, 1) < state%step * state%time_step) call store_row()
+      if (record%series(record%series_rows, 1) < state%step * state%time_step) &
+        call store_row(watch, case, state, record)
     end if
+  end subroutine keep_what_stopped
+
+  !> The run's counts and times, the final profile (unless the schedule just took it),
+  !> the final state with its pressures, and Fay's diameter at the final time.
+  subroutine close_record(case, state, record, watch)
+    type(case_config), intent(in) :: case
+    type(solver_state), intent(inout) :: state
+    type(run_record), intent(inout) :: record
+    type(run_observers), intent(inout) :: watch
+    integer(i8) :: clock_now
     call system_clock(clock_now)
-    record%loop_time = real(clock_now - loop_start, dp) / real(clock_rate, dp)
+    record%loop_time = seconds_since(watch, watch%loop_start, clock_now)
     record%steps = state%step
     record%collisions = state%collisions
     record%neighbour_builds = state%pairs%builds
     record%level_splits = state%splits
     record%level_merges = state%merges
     record%merge_energy_lost = state%merge_energy_lost
-
-    ! The final profile, unless the schedule just took it.
     if (record%profile_rows == 0) then
-      call store_profile()
+      call store_profile(watch, case, state, record)
     else if (record%profile(record%profile_rows, 1) < state%step * state%time_step) then
-      call store_profile()
+      call store_profile(watch, case, state, record)
     end if
     ! Pressure and sound speed of the final density, for the particle file.
     call equation_of_state(state%phases, state%particles)
     record%particles = state%particles
-    record%series = record%series(1:rows, :)
-    record%fay_final = paper_fay_diameter(record%series(rows, 1), case%scene%column_width, &
-                                          case%scene%column_height, &
+    record%series = record%series(1:record%series_rows, :)
+    record%fay_final = paper_fay_diameter(record%series(record%series_rows, 1), &
+                                          case%scene%column_width, case%scene%column_height, &
                                           reduced_gravity_fraction(case), case%fluid%gravity)
+  end subroutine close_record
 
-    call write_series(trim(record%directory)//'/series.csv', &
-                      series_columns(state%levels%levels), record%series, &
-                      status, message)
-    if (status == status_ok) call write_particles(trim(record%directory)//'/particles.csv', &
+  !> series.csv, particles.csv and profile.csv, then case.nml in place of case.nml.part:
+  !> a run directory with case.nml holds a whole run's results.
+  subroutine write_results(state, record, status, message)
+    type(solver_state), intent(in) :: state
+    type(run_record), intent(in) :: record
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    character(len=:), allocatable :: directory
+    logical :: ok
+    directory = trim(record%directory)
+    call write_series(directory//'/series.csv', series_columns(state%levels%levels), &
+                      record%series, status, message)
+    if (status == status_ok) call write_particles(directory//'/particles.csv', &
                                                   record%particles, status, message)
-    if (status == status_ok) call write_series(trim(record%directory)//'/profile.csv', &
-                                               profile_names, &
+    if (status == status_ok) call write_series(directory//'/profile.csv', profile_names, &
                                                record%profile(1:record%profile_rows, :), &
                                                status, message)
     if (status == status_ok) then
-      call replace_file(trim(record%directory)//'/case.nml'//partial_suffix, &
-                        trim(record%directory)//'/case.nml', ok)
+      call replace_file(directory//'/case.nml'//partial_suffix, directory//'/case.nml', ok)
       if (.not. ok) then
         status = status_output_failed
-        message = trim(record%directory)//'/case.nml: cannot write the file (is another '// &
-                  'run writing the same run directory?)'
+        message = directory//'/case.nml: cannot write the file (is another run writing '// &
+                  'the same run directory?)'
       end if
     end if
-    if (status /= status_ok) then
-      call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
-      return
-    end if
+    if (status /= status_ok) call remove_file(directory//'/case.nml'//partial_suffix)
+  end subroutine write_results
+
+  !> summary.json, and the run's status: a health check's or an output's that stopped
+  !> it, status_interrupted after a signal, else status_ok.
+  subroutine write_summary_and_status(case, state, record, watch, status, message)
+    type(case_config), intent(in) :: case
+    type(solver_state), intent(in) :: state
+    type(run_record), intent(inout) :: record
+    type(run_observers), intent(in) :: watch
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    integer(i8) :: clock_now
     call system_clock(clock_now)
-    record%wall_time = real(clock_now - clock_start, dp) / real(clock_rate, dp)
+    record%wall_time = seconds_since(watch, watch%clock_start, clock_now)
     call write_summary(trim(record%directory)//'/summary.json', summary_of(case, record), &
                        status, message)
     if (status == status_ok .and. record%stopped_by /= status_ok) then
@@ -321,153 +332,7 @@ contains
         state%step * state%time_step, ' s); the results so far are in '// &
         absolute_path(record%directory)//', and the run goes on from there with --resume'
     end if
-
-  contains
-
-    !> The checkpoint holds the series rows of the regular schedule only: the extra row
-    !> of a final step that is not on it would not be in a longer run's series.
-    subroutine checkpoint()
-      integer :: kept
-      kept = rows
-      if (mod(state%step, case%output%series_every) /= 0 .and. &
-          record%series(rows, 1) == state%step * state%time_step) kept = rows - 1
-      call write_checkpoint(trim(record%directory)//'/'//checkpoint_file, fingerprint, state, &
-                            record%series(1:kept, :), record%profile(1:record%profile_rows, :), &
-                            record%health, status, message)
-    end subroutine checkpoint
-
-    subroutine store_row()
-      rows = rows + 1
-      record%series(rows, 1) = state%step * state%time_step
-      associate (p => state%particles)
-        call slick_diameter(p%pos(p%first(1):p%last(1), 1), case%scene%spread_centre, &
-                            record%series(rows, 2), record%series(rows, 3), &
-                            record%series(rows, 4))
-      end associate
-      call oil_profile(thickness)
-      record%series(rows, 5) = slick_extent(thickness, 0.0_dp, case%output%profile_bin, &
-                                            case%output%extent_threshold, &
-                                            case%scene%spread_centre)
-      record%series(rows, 6) = interpolated_extent(thickness, 0.0_dp, case%output%profile_bin, &
-                                                   case%output%extent_threshold, &
-                                                   case%scene%spread_centre)
-      if (state%levels%levels > 1) record%series(rows, size(series_names) + 1:) = &
-        particles_per_level(state%particles, state%levels%levels)
-      call watch_walls()
-    end subroutine store_row
-
-    !> Note the first time the oil comes within a kernel support of a side wall (a plane
-    !> whose normal is more horizontal than vertical) it did not touch at the start: from
-    !> then on the slick feels the tank, and Fay's laws no longer apply.
-    subroutine watch_walls()
-      integer :: plane, a
-      real(dp) :: nearest, reach
-      logical :: near
-      if (record%wall_reached >= 0.0_dp) return
-      if (.not. allocated(touching)) allocate (touching(state%planes%count))
-      reach = kernel_support_factor * case%sph%smoothing_ratio * case%scene%particle_spacing
-      associate (p => state%particles, planes => state%planes)
-        do plane = 1, planes%count
-          if (abs(planes%normal(1, plane)) <= abs(planes%normal(dims, plane))) cycle
-          nearest = huge(1.0_dp)
-          do a = p%first(1), p%last(1)
-            nearest = min(nearest, distance_to_plane(planes%point(:, plane), &
-                                                     planes%normal(:, plane), p%pos, a))
-          end do
-          near = nearest < reach
-          if (rows == 1) then
-            touching(plane) = near
-          else if (near .and. .not. touching(plane)) then
-            record%wall_reached = record%series(rows, 1)
-            write (record%warning, '(a,es10.3,a,f0.3,a)') 'the oil reached the side wall at x = ', &
-              planes%point(1, plane), ' m at t = ', record%wall_reached, &
-              ' s: from then on the slick feels the tank (lengthen tank_length)'
-            if (echo) write (output_unit, '(a)') 'warning: '//trim(record%warning)
-            return
-          end if
-        end do
-      end associate
-    end subroutine watch_walls
-
-    !> The oil's thickness profile over the tank, in bins of profile_bin from x = 0.
-    subroutine oil_profile(thickness)
-      real(dp), allocatable, intent(inout) :: thickness(:)
-      real(wp), allocatable :: area(:)
-      integer :: first, last
-      if (.not. allocated(thickness)) &
-        allocate (thickness(max(1, ceiling(case%scene%tank_length / case%output%profile_bin))))
-      associate (p => state%particles)
-        first = p%first(1)
-        last = p%last(1)
-        ! Each particle's area in the section: of the circular slick, its ring's volume
-        ! over the ring's length.
-        area = p%mass(first:last) / p%density(first:last)
-        if (case%scene%geometry == 'axisymmetric') area = area / real(ring_length( &
-          real(p%pos(first:last, 1), dp) - case%scene%column_centre), wp)
-        call thickness_profile(p%pos(first:last, 1), area, 0.0_dp, case%output%profile_bin, &
-                               thickness)
-      end associate
-    end subroutine oil_profile
-
-    !> Rows (time, bin centre, thickness) of the present profile, from its first to its
-    !> last bin holding oil.
-    subroutine store_profile()
-      real(dp), allocatable :: grown(:, :)
-      integer :: first, last, k, more
-      call oil_profile(thickness)
-      first = findloc(thickness > 0.0_dp, .true., dim=1)
-      last = findloc(thickness > 0.0_dp, .true., dim=1, back=.true.)
-      if (first == 0) return
-      more = last - first + 1
-      if (record%profile_rows + more > size(record%profile, 1)) then
-        allocate (grown(2 * size(record%profile, 1) + more, size(profile_names)))
-        grown(1:record%profile_rows, :) = record%profile(1:record%profile_rows, :)
-        call move_alloc(grown, record%profile)
-      end if
-      do k = first, last
-        record%profile_rows = record%profile_rows + 1
-        record%profile(record%profile_rows, :) = [state%step * state%time_step, &
-                                                  (k - 0.5_dp) * case%output%profile_bin, &
-                                                  thickness(k)]
-      end do
-    end subroutine store_profile
-
-    subroutine snapshot()
-      character(len=32) :: name
-      write (name, '(a,i7.7,a)') '/snapshot_', state%step, '.vtk'
-      call write_snapshot(trim(record%directory)//trim(name), state%particles, &
-                          state%step * state%time_step, status, message)
-    end subroutine snapshot
-
-    subroutine progress_line()
-      real(dp) :: elapsed, remaining
-      call system_clock(clock_now)
-      elapsed = real(clock_now - clock_start, dp) / real(clock_rate, dp)
-      ! From the pace of the last tenth of the run, not of the whole: on a shared machine
-      ! the pace changes.
-      remaining = real(clock_now - progress_clock, dp) / real(clock_rate, dp) &
-                  * real(total_steps - state%step, dp) / real(max(state%step - progress_step, 1), dp)
-      progress_clock = clock_now
-      progress_step = state%step
-      write (output_unit, '(a,i3,a,i0,a,i0,a,f7.4,a,f7.4,a,f8.1,a,f8.1,a)') '  ', &
-        nint(100.0_dp * state%step / total_steps), '%  step ', state%step, '/', total_steps, &
-        '  t = ', state%step * state%time_step, ' s  D = ', record%series(rows, 2), &
-        ' m  elapsed ', elapsed, ' s  left ', remaining, ' s'
-      flush (output_unit)
-    end subroutine progress_line
-
-  end subroutine run_case
-
-  !> Twice the largest horizontal distance of a particle from the spreading centre, and
-  !> the leftmost and rightmost particle centres, in m (paper, section 3.3).
-  pure subroutine slick_diameter(x, centre, diameter, left, right)
-    real(hp), intent(in) :: x(:)
-    real(dp), intent(in) :: centre
-    real(dp), intent(out) :: diameter, left, right
-    left = real(minval(x), dp)
-    right = real(maxval(x), dp)
-    diameter = 2.0_dp * max(centre - left, right - centre)
-  end subroutine slick_diameter
+  end subroutine write_summary_and_status
 
   !> The largest stable fixed time step for the run, in s: the CFL limit
   !> cfl_number h / (c + v), the force limit 0.25 sqrt(h / g) and the viscous limit
@@ -619,29 +484,5 @@ contains
       end if
     end do
   end function json_escaped
-
-  !> The columns of series.csv for a scene of `levels` levels of resolution.
-  pure function series_columns(levels) result(names)
-    integer, intent(in) :: levels
-    character(len=len(level_column)), allocatable :: names(:)
-    integer :: k
-    names = [character(len=len(level_column)) :: series_names]
-    if (levels < 2) return
-    do k = 0, levels - 1
-      names = [character(len=len(level_column)) :: names, level_column(1:6)// &
-               achar(iachar('0') + k)//level_column(8:)]
-    end do
-  end function series_columns
-
-  !> The moving particles of each level of resolution, 0 (the finest) first.
-  pure function particles_per_level(particles, levels) result(counts)
-    type(particle_set), intent(in) :: particles
-    integer, intent(in) :: levels
-    real(dp) :: counts(levels)
-    integer :: k
-    do k = 0, levels - 1
-      counts(k + 1) = count(particles%level(1:particles%moving) == k)
-    end do
-  end function particles_per_level
 
 end module slick_simulation
