@@ -202,15 +202,30 @@ def command_oils(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_case_file(command: argparse.ArgumentParser) -> None:
+    command.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md "
+                         "lists its variables)")
+
+
+def add_overrides(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                         help="override a case variable (repeatable), e.g. --set cr=0.9 or "
+                         "--set gravity_model=reduced")
+
+
+def add_output_root(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--output-root", default="runs", help="directory of the run "
+                         "directories (default: runs, in the working directory)")
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="python -m pyslick", description=__doc__,
                                   formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = top.add_subparsers(dest="command", required=True)
 
     run = commands.add_parser("run", help="run a case file and write its run directory")
-    run.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
-    run.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                     help="override a case variable (repeatable), e.g. --set cr=0.9")
+    add_case_file(run)
+    add_overrides(run)
     run.add_argument("--quiet", action="store_true", help="no progress lines")
     run.add_argument("--resume", action="store_true",
                      help="go on from the checkpoint in the run directory")
@@ -228,7 +243,7 @@ def parser() -> argparse.ArgumentParser:
     plot.set_defaults(handler=command_plot)
 
     def parallel(command: argparse.ArgumentParser) -> None:
-        command.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
+        add_output_root(command)
         command.add_argument("--workers", type=int, help="local processes (default: cores)")
         command.add_argument("--scheduler", metavar="ADDRESS",
                              help="run on an existing Dask cluster, e.g. tcp://127.0.0.1:8786")
@@ -236,11 +251,10 @@ def parser() -> argparse.ArgumentParser:
 
     sweep = commands.add_parser("sweep", help="run a case over several CR values; write "
                                 "Table 2, Table 3 and Figure 6")
-    sweep.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
+    add_case_file(sweep)
     sweep.add_argument("--cr", type=float, nargs="+", help="default: 0.70 0.80 0.90 0.92")
     sweep.add_argument("--name", help="sweep directory name (default: sweep-CASE)")
-    sweep.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                       help="override a case variable (repeatable), e.g. --set gravity_model=reduced")
+    add_overrides(sweep)
     parallel(sweep)
     sweep.set_defaults(handler=command_sweep)
 
@@ -254,14 +268,13 @@ def parser() -> argparse.ArgumentParser:
 
     calibrate = commands.add_parser("calibrate", help="find the CR for which D_SPH(t_f) "
                                     "matches Fay (or --target)")
-    calibrate.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
+    add_case_file(calibrate)
     calibrate.add_argument("--target", type=float, metavar="METRES",
                            help="diameter to match instead of Fay's")
     calibrate.add_argument("--tolerance", type=float, default=0.005,
                            help="relative, default 0.005 (0.5 %%)")
-    calibrate.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
-    calibrate.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                           help="override a case variable (repeatable), e.g. --set gravity_model=reduced")
+    add_output_root(calibrate)
+    add_overrides(calibrate)
     calibrate.set_defaults(handler=command_calibrate)
 
     handoff = commands.add_parser("handoff", help="continue a finished run with Fay's "
@@ -282,7 +295,7 @@ def parser() -> argparse.ArgumentParser:
     validate.add_argument("--study", choices=(*SECTIONS, "all"), default="all",
                           help="which study's runs and section (default all; the others' "
                           "sections are kept)")
-    validate.add_argument("--output-root", default="runs", help="directory of the run directories (default: runs, in the working directory)")
+    add_output_root(validate)
     validate.add_argument("--workers", type=int, default=2,
                           help="runs at once, sharing the cores (default 2)")
     validate.add_argument("--long", action="store_true",
@@ -294,7 +307,7 @@ def parser() -> argparse.ArgumentParser:
     oils.set_defaults(handler=command_oils)
 
     check = commands.add_parser("check", help="read and check a case file without running")
-    check.add_argument("case", help="namelist case file, e.g. cases/cr092.nml (README.md lists its variables)")
+    add_case_file(check)
     check.set_defaults(handler=command_check)
     return top
 
