@@ -1,6 +1,6 @@
 !> One time step of the solver: neighbours, SPH rates, explicit update, collisions.
 module slick_integrator
-  use slick_kinds, only: dp, hp, wp, dims
+  use slick_kinds, only: dp, hp, wp
   use slick_kernels, only: kernel_support_factor
   use slick_model, only: sph_model
   use slick_phases, only: phase_table, phase_acting_as, interaction_axis, moving_phase_count
@@ -15,7 +15,7 @@ module slick_integrator
   private
   public :: solver_state, integrator_euler, integrator_symplectic_euler, integrator_leapfrog
   public :: integrator_id, integrator_names
-  public :: start_solver, fit_work_space, advance, refresh_pressure
+  public :: start_solver, fit_work_space, advance, refresh_pressure, current_rates
 
   !> The paper's explicit Euler: positions move with the velocity at the start of the step.
   integer, parameter :: integrator_euler = 1
@@ -154,6 +154,15 @@ contains
     end associate
   end subroutine refresh_pressure
 
+  !> The rates of the present state (state%rates): pairs, kernels and pressure
+  !> refreshed, then the sums. What a step integrates, and what the probes return.
+  subroutine current_rates(state, renormalise)
+    type(solver_state), intent(inout) :: state
+    logical, intent(in) :: renormalise
+    call refresh_pressure(state, renormalise)
+    call compute_rates(state%model, state%phases, state%particles, state%pairs, state%rates)
+  end subroutine current_rates
+
   !> Advance the state by one time step.
   subroutine advance(state)
     type(solver_state), intent(inout) :: state
@@ -164,8 +173,7 @@ contains
     dt = state%time_step
     renormalise = state%renormalise_every > 0
     if (renormalise) renormalise = mod(state%step, state%renormalise_every) == 0
-    call refresh_pressure(state, renormalise)
-    call compute_rates(state%model, state%phases, state%particles, state%pairs, state%rates)
+    call current_rates(state, renormalise)
 
     associate (p => state%particles, r => state%rates)
       n = p%moving

@@ -9,10 +9,9 @@ module slick_probes
   use slick_kinds, only: dp, hp, wp, dims
   use slick_status, only: status_ok, status_bad_value
   use slick_case, only: case_config, read_case
-  use slick_kernels, only: kernel_value, kernel_derivative, kernel_on_pairs, &
-                           kernel_support_factor, kernel_id
+  use slick_kernels, only: kernel_value, kernel_derivative, kernel_on_pairs, kernel_id
   use slick_phases, only: phase_table, add_phase, interaction_count, max_phases, &
-                          phase_acting_as, interaction_axis, moving_phase_count
+                          moving_phase_count
   use slick_neighbours, only: pair_list, find_pairs
   use slick_boundary, only: make_planes, plane_set, collide_with_planes
   use slick_particles, only: particle_set, allocate_particles, allocate_half_steps, &
@@ -21,13 +20,12 @@ module slick_probes
                              real_field_matrix, set_real_field_matrix
   use slick_model, only: sph_model
   use slick_scene, only: build_model, build_phases, split_water_of
-  use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
-                             equation_of_state, compute_rates
   use slick_threads, only: automatic_thread_count
-  use slick_axis, only: place_images, mirror_images, split_rings
+  use slick_axis, only: split_rings
   use slick_refinement, only: level_map, refine_particles, coarsen_particles, &
                                follow_layer, layer_floor
   use slick_hydrostatic_split, only: split_water, rest_state, exact_rest_state
+  use slick_integrator, only: solver_state, start_solver, current_rates
   implicit none
 
 contains
@@ -134,10 +132,12 @@ contains
   end subroutine collide
 
   !> Rates of Eqs. 1, 2, 5 and 6 for given particles under the model and phases of a case
-  !> file. phase(k) is each particle's row of the case's phase table (1 the oil; 2 its
-  !> water, still or moving; 3 the tank's walls with moving water), in blocks of
-  !> increasing phase. With renormalise /= 0 the
-  !> density is first replaced by Eq. 4 (and returned so).
+  !> file, by the time step's own path (slick_integrator's current_rates: the pairs,
+  !> kernels, Eq. 4, the equation of state, the axis's images and the sums, the particles
+  !> in cell order, returned in the order given). phase(k) is each particle's row of the
+  !> case's phase table (1 the oil; 2 its water, still or moving; 3 the tank's walls with
+  !> moving water; 4 the axis's image slots), in blocks of increasing phase. With
+  !> renormalise /= 0 the density is first replaced by Eq. 4 (and returned so).
   subroutine sph_rates(path, n, phase, renormalise, x, y, vx, vy, mass, density, &
                        smoothing_length, pressure, drho, ax, ay, dh, status, message)
     character(len=*), intent(in) :: path
@@ -148,22 +148,17 @@ contains
     integer(c_int), intent(out) :: status
     character(len=512), intent(out) :: message
     type(case_config) :: case
-    type(sph_model) :: model
-    type(phase_table) :: phases
-    type(particle_set) :: particles
-    type(pair_list) :: pairs
-    type(rate_set) :: rates
-    integer :: code, p, counts(max_phases), m, images
-    logical :: enough
+    type(solver_state) :: state
+    integer :: code, p, counts(max_phases), m, given
 
     pressure = 0.0_dp; drho = 0.0_dp; ax = 0.0_dp; ay = 0.0_dp; dh = 0.0_dp
     call read_case(path, path, case, code, message)
     status = code
     if (code /= status_ok) return
-    phases = build_phases(case)
-    model = build_model(case, phases)
-    if (any(phase < 1 .or. phase > phases%count) .or. any(phase(2:) < phase(:n - 1)) .or. &
-        phase(1) /= 1) then
+    state%phases = build_phases(case)
+    state%model = build_model(case, state%phases)
+    if (any(phase < 1 .or. phase > state%phases%count) .or. any(phase(2:) < phase(:n - 1)) &
+        .or. phase(1) /= 1) then
       status = status_bad_value
       message = 'sph_rates: phase must rise from 1 to the phases of the case'
       return
@@ -171,45 +166,47 @@ contains
     do p = 1, max_phases
       counts(p) = count(phase == p)
     end do
-    call allocate_particles(particles, counts(1:phases%count), moving_phase_count(phases))
-    particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
-    particles%vel(:, 1) = real(vx, wp); particles%vel(:, 2) = real(vy, wp)
-    particles%mass = real(mass, wp); particles%density = real(density, wp)
-    particles%smoothing_length = real(smoothing_length, wp)
-    do m = 1, n
-      ! Fixed particles get the sound speed the scene gives them; their pressure is unused.
-      p = phase(m)
-      particles%sound_speed(m) = real(sqrt(phases%eos_gamma(p) * phases%eos_b(p) &
-                                           / phases%rest_density(p)), wp)
-    end do
-    ! The circular slick's axis images (the rows of its phase given, as slots) mirror
-    ! the particles within a support of the axis.
-    images = phase_acting_as(phases, interaction_axis)
-    if (images > 0) then
-      call place_images(particles, images, model%axis_x, real(kernel_support_factor, wp) &
-                        * maxval(particles%smoothing_length(1:particles%moving)), &
-                        model%axis_park, enough)
-      if (.not. enough) then
-        status = status_bad_value
-        message = 'sph_rates: too few axis image slots'
-        return
-      end if
+    associate (particles => state%particles, phases => state%phases)
+      call allocate_particles(particles, counts(1:phases%count), moving_phase_count(phases))
+      particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
+      particles%vel(:, 1) = real(vx, wp); particles%vel(:, 2) = real(vy, wp)
+      particles%mass = real(mass, wp); particles%density = real(density, wp)
+      particles%smoothing_length = real(smoothing_length, wp)
+      do m = 1, n
+        ! Fixed particles get the sound speed the scene gives them; their pressure is
+        ! unused.
+        p = phase(m)
+        particles%sound_speed(m) = real(sqrt(phases%eos_gamma(p) * phases%eos_b(p) &
+                                             / phases%rest_density(p)), wp)
+      end do
+    end associate
+    state%skin = 0.0_wp
+    call start_solver(state)
+    call current_rates(state, renormalise /= 0)
+    if (state%images_short) then
+      status = status_bad_value
+      message = 'sph_rates: too few axis image slots'
+      return
     end if
-    call find_pairs(particles%pos, real(kernel_support_factor, wp) * particles%smoothing_length, &
-                    0.0_wp, particles%moving, particles%phase, phases, pairs)
-    call evaluate_kernels(model, particles%pos, particles%smoothing_length, pairs)
-    call start_scheme(model, particles, rates)
-    if (renormalise /= 0) call renormalise_density(model, particles, pairs, rates)
-    call equation_of_state(phases, particles)
-    if (images > 0) call mirror_images(particles, images, model%axis_x)
-    call compute_rates(model, phases, particles, pairs, rates)
-    density = particles%density
-    pressure = particles%pressure
-    m = particles%moving
-    drho(1:m) = rates%density
-    ax(1:m) = rates%acceleration(:, 1)
-    ay(1:m) = rates%acceleration(:, 2)
-    dh(1:m) = rates%smoothing_length
+    if (state%particles%count /= n) then
+      status = status_bad_value
+      message = 'sph_rates: the axis split rings larger than the case allows; give each '// &
+                'particle at most 2 particle_spacing**2 in the meridian plane'
+      return
+    end if
+    associate (particles => state%particles, rates => state%rates)
+      ! Back to the order given: each particle's id is its place there.
+      do m = 1, n
+        given = particles%id(m)
+        density(given) = particles%density(m)
+        pressure(given) = particles%pressure(m)
+        if (m > particles%moving) cycle
+        drho(given) = rates%density(m)
+        ax(given) = rates%acceleration(m, 1)
+        ay(given) = rates%acceleration(m, 2)
+        dh(given) = rates%smoothing_length(m)
+      end do
+    end associate
   end subroutine sph_rates
 
   !> The hydrostatic split of a case file at heights y (m): P_s (Pa) and the weight
