@@ -17,12 +17,11 @@ module slick_equations
   use slick_kernels, only: kernel_value, kernel_on_pairs
   use slick_model, only: sph_model
   use slick_phases, only: phase_table, interaction_count, interaction_same_fluid, &
-                          interaction_other_fluid, interaction_axis, partner_receives, &
-                          phase_acting_as
+                          interaction_axis, partner_receives, phase_acting_as
   use slick_particles, only: particle_set
   use slick_neighbours, only: pair_list
   use slick_level_coupling, only: level_coupling, couple_levels
-  use slick_pair_loops, only: pair_loop_id, run_pair_loop, shepard_sums
+  use slick_pair_loops, only: pair_loop_of, run_pair_loop, shepard_sums
   use slick_axis, only: ring_length
   use slick_hydrostatic_split, only: rest_state
   implicit none
@@ -72,8 +71,7 @@ contains
     type(rate_set), intent(out) :: rates
     integer :: kind, n
     do kind = 1, interaction_count
-      rates%loop(kind) = pair_loop_id(kind, model%laminar_viscosity, model%cspm_gradient, &
-                                      diffusion_of(kind) > 0.0_wp, model%axisymmetric)
+      rates%loop(kind) = pair_loop_of(model, kind)
     end do
     n = particles%moving
     allocate (rates%density(n), rates%acceleration(n, dims), rates%smoothing_length(n), &
@@ -86,22 +84,6 @@ contains
     rates%rest_weight = 0.0_wp
     if (model%axisymmetric) allocate (rates%meridian_mass(n))
     rates%fixed_ready = .false.
-
-  contains
-
-    !> The delta of the diffusion term an interaction has (slick_pair_loops), 0 for one
-    !> that has none.
-    pure real(wp) function diffusion_of(kind)
-      integer, intent(in) :: kind
-      select case (kind)
-      case (interaction_same_fluid)
-        diffusion_of = model%density_diffusion
-      case (interaction_other_fluid, interaction_axis)
-        diffusion_of = model%interface_diffusion
-      case default
-        diffusion_of = 0.0_wp
-      end select
-    end function diffusion_of
 
   end subroutine start_scheme
 
