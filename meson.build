@@ -126,5 +126,8 @@ py.install_sources(
   'pyslick/shallow_water.py',
   'pyslick/runner.py',
   'pyslick/validation.py',
+  'pyslick/study.py',
+  'pyslick/studies.py',
+  'pyslick/analysis.py',
   'pyslick/plot.py',
   subdir: 'pyslick')

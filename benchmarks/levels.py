@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import pyslick  # noqa: E402
-from pyslick import validation  # noqa: E402
+from pyslick import analysis  # noqa: E402
 from pyslick.case import effective_case  # noqa: E402
 from pyslick.errors import OutputError  # noqa: E402
 
@@ -72,8 +72,8 @@ def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: boo
 
 
 def measures(result) -> dict:
-    spill = validation.spill_of(result)
-    fronts = validation.fronts(result, (2.0, 5.0))
+    spill = analysis.spill_of(result)
+    fronts = analysis.fronts(result, (2.0, 5.0))
     summary = result.summary
     interpolated = result.extent_interpolated
     return {
@@ -87,7 +87,7 @@ def measures(result) -> dict:
         "threads": summary["threads"],
         "extent_m": {k: float(np.interp(k * spill.t_f, result.time, interpolated))
                      for k in T_F if k * spill.t_f <= result.time[-1] * (1 + 1e-9)},
-        "diameter_t_f_m": validation.value_at(result, 1, "diameter"),
+        "diameter_t_f_m": analysis.value_at(result, 1, "diameter"),
         "froude_2_5": float(np.mean([f.froude for f in fronts])) if fronts else None,
     }
 

@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import levels  # noqa: E402
-from pyslick import validation  # noqa: E402
+from pyslick import analysis  # noqa: E402
 
 
 def main() -> None:
@@ -71,9 +71,9 @@ def main() -> None:
         # The order where the two changes have one sign (monotone); Richardson's value only
         # where that order is at least 1/2 (below it the runs are not near their limit).
         if len(values) == 3 and (values[1] - values[0]) * (values[2] - values[1]) > 0:
-            order = validation.observed_order(*values)
+            order = analysis.observed_order(*values)
             if order >= 0.5:
-                richardson = validation.richardson(*values)
+                richardson = analysis.richardson(*values)
             table["orders"][name] = {"order": order, "richardson": richardson}
         print(f"| {name} | " + " | ".join(f"{v:.4f}" for v in values) + f" | "
               f"{', '.join(changes)} | {'' if order is None else f'{order:.2f}'} | "

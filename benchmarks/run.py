@@ -26,7 +26,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import pyslick  # noqa: E402  (the editable install; rebuilds ./build when needed)
-from pyslick import validation  # noqa: E402
+from pyslick import analysis  # noqa: E402
 
 # SLICK_SPH names another build of the executable (a frozen copy, say).
 EXECUTABLE = Path(os.environ.get("SLICK_SPH", ROOT / "build" / "slick_sph"))
@@ -174,9 +174,9 @@ def extrapolation(measures: dict, dxs: list) -> list[str]:
         if (values[1] - values[0]) * (values[2] - values[1]) <= 0:
             lines.append(f"| {label} | not monotone | - | - | - | - |")
             continue
-        order = validation.observed_order(*values)
-        limit = validation.richardson(*values)
-        needed = validation.spacing_for(0.01, *values, spacing=spacing)
+        order = analysis.observed_order(*values)
+        limit = analysis.richardson(*values)
+        needed = analysis.spacing_for(0.01, *values, spacing=spacing)
         cost = runs[-1]["loop_time"] * (spacing / needed) ** 3
         lines.append(f"| {label} | {order:.2f} | {limit:.3f} | "
                      f"{100 * abs(values[-1] - limit) / limit:.1f} % | {needed:.2g} | "

@@ -154,7 +154,7 @@ def command_paper(args: argparse.Namespace) -> int:
 
 def command_validate(args: argparse.Namespace) -> int:
     """The floating and circular slicks' studies and docs/validation.md."""
-    from .validation import validate
+    from .studies import validate
 
     path = validate(Path(args.output_root), workers=args.workers, long=args.long,
                     study=args.study)
@@ -286,7 +286,7 @@ def parser() -> argparse.ArgumentParser:
     handoff.add_argument("-o", "--output", help="figure (default RUN/handoff.png)")
     handoff.set_defaults(handler=command_handoff)
 
-    from .validation import SECTIONS
+    from .studies import SECTIONS
 
     validate = commands.add_parser("validate", help="the floating and circular slicks against "
                                    "Fay's laws, convergence and conservation: runs their "

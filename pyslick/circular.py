@@ -25,10 +25,10 @@ import numpy as np
 
 from . import fay, shallow_water
 from .case import Case
+from . import analysis, study
+from .analysis import Fit, fronts, observed_order, plot_profile_against, richardson, spill_of
 from .result import Result, load_result, read_snapshot
-from . import validation
-from .validation import (Fit, Run, fronts, observed_order, plot_profile_against, richardson,
-                         spill_of)
+from .study import Run, Study
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "cases" / "circular.nml"
@@ -80,7 +80,7 @@ def snapshot_every(spacing: float) -> int:
 def case_of(run: Run, output_root: Path) -> Case:
     """The case of one run: cases/circular.nml with the run's changes, to its end time,
     with snapshots for the axis and checkpoints to go on from."""
-    case = validation.case_of(run, output_root, CASE)
+    case = study.case_of(run, output_root, CASE)
     return case.replace(run_name=run.name,
                         snapshot_every=snapshot_every(case.get("particle_spacing")))
 
@@ -141,7 +141,7 @@ def fay_diameter(result: Result, t: np.ndarray) -> np.ndarray:
 def fit(result: Result, window: tuple[float, float] = WINDOW) -> Fit:
     """Exponents of the extent and of D, and k1 of l = k1 (g' V t^2)^(1/4) by least
     squares (V the run's oil), over `window` (t_f) up to the run's end."""
-    return validation.fit(result, window, axisymmetric=True)
+    return analysis.fit(result, window, axisymmetric=True)
 
 
 def reached(result: Result) -> float:
@@ -151,15 +151,15 @@ def reached(result: Result) -> float:
 
 def reaches(result: Result, factor: float) -> bool:
     """Whether the run went to `factor` t_f (its end time, rounded to
-    validation.END_TIME_DECIMALS, may fall that much short of the factor it ran to)."""
-    return factor * t_f(result) <= result.time[-1] + 0.5 * 10.0**-validation.END_TIME_DECIMALS
+    study.END_TIME_DECIMALS, may fall that much short of the factor it ran to)."""
+    return factor * t_f(result) <= result.time[-1] + 0.5 * 10.0**-study.END_TIME_DECIMALS
 
 
 def value_at(result: Result, factor: float, series: str = "extent") -> float | None:
     """The extent (or D) at `factor` t_f, m; None past the run's end."""
     if not reaches(result, factor):
         return None
-    return validation.value_at(result, factor, series)
+    return analysis.value_at(result, factor, series)
 
 
 def froude(result: Result, window: tuple[float, float] = WINDOW) -> tuple[float, int]:
@@ -537,7 +537,7 @@ def _shallow_water(results: dict[str, Result], froudes: dict[str, float]) -> lis
             "It is hydrostatic from the first instant, where the column, twice as high as "
             "its radius, is not, and its water is deep and still, where the runs' moves: "
             "before about 2 t_f it models the collapse rather than checks it.", ""] \
-        + validation.shallow_water_table(runs, froudes) + [""]
+        + analysis.shallow_water_table(runs, froudes) + [""]
     label, fr = list(froudes.items())[-1]
     rows = []
     for name, r in runs.items():
@@ -630,7 +630,7 @@ def _time_against_error(results: dict[str, Result], limit: float) -> list[str]:
              "error against Richardson's value (* on the Pareto front):", "",
              "| run | dx (m) | threads | loop to 5 t_f (s) | particle-steps/s | extent error |",
              "|---|---|---|---|---|---|"]
-    for c in validation.time_against_error(results, RESOLUTION, limit):
+    for c in analysis.time_against_error(results, RESOLUTION, limit):
         lines.append(f"| {c.name}{' *' if c.on_front else ''} | {c.spacing:g} | {c.threads} | "
                      f"{c.seconds:.0f} | {results[c.name].particle_steps_per_second:.3g} | "
                      f"{100 * c.error:.1f} % |")
@@ -776,7 +776,7 @@ def _shape_against_model(r: Result, name: str, froudes: dict[str, float],
     stored = np.unique(profile["time"])
     times = sorted({float(stored[np.argmin(np.abs(stored - f * spill.t_f))])
                     for f in MODEL_PROFILE_TIMES if reaches(r, f)})
-    model = validation.shallow_water_of(r, fr, max(WINDOW[1], times[-1] / spill.t_f),
+    model = analysis.shallow_water_of(r, fr, max(WINDOW[1], times[-1] / spill.t_f),
                                         profile_times=tuple(times))
     lines = ["The same profiles against the shallow-water model of the release (above; "
              f"{label.split(', ', 1)[1]}) at the same times: the front's radius "
@@ -880,7 +880,7 @@ def _plot_spread(results: dict[str, Result], path: Path, froudes: dict[str, floa
     axis.plot(t / t_f(any_run), fay_diameter(any_run, t), color="k",
               label="Fay, axisymmetric (k1 = 1.14)")
     label, fr = list(froudes.items())[-1]
-    model = validation.shallow_water_of(any_run, fr)
+    model = analysis.shallow_water_of(any_run, fr)
     axis.plot(model.time / t_f(any_run), 2 * model.half_length, "-.", color="0.4",
               label=f"D, {label}")
     axis.axvspan(*WINDOW, color="0.93")
@@ -900,3 +900,13 @@ def _plot_spread(results: dict[str, Result], path: Path, froudes: dict[str, floa
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)
+
+
+def _run(output_root: Path, workers: int, long: bool) -> dict[str, Result]:
+    """run_studies as pyslick.studies calls it: the runs one after the other, each on the
+    solver's choice of threads (`workers` is the floating study's)."""
+    return run_studies(output_root, long)
+
+
+STUDY = Study("circular", "the circular slick (cases/circular.nml, pyslick.circular)", _run,
+              section)

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import write_case
 import pyslick
-from pyslick import circular, fay, validation
+from pyslick import analysis, circular, fay, studies, study
 
 
 @pytest.mark.parametrize("froude", [0.6, 1.0, 1.3])
@@ -47,16 +47,16 @@ def test_fay_and_the_similarity_coefficients():
 def test_sections_of_the_document_are_kept_apart(tmp_path):
     path = tmp_path / "validation.md"
     path.write_text("# The floating slick against physics\n\nold text\n")
-    validation.write_section("circular", ["# The circular slick", "", "rings"], path)
-    sections = validation.read_sections(path)
+    studies.write_section("circular", ["# The circular slick", "", "rings"], path)
+    sections = studies.read_sections(path)
     assert sections["floating"] == "# The floating slick against physics\n\nold text\n"
     assert sections["circular"] == "# The circular slick\n\nrings\n"
-    validation.write_section("floating", ["# new floating"], path)
-    sections = validation.read_sections(path)
+    studies.write_section("floating", ["# new floating"], path)
+    sections = studies.read_sections(path)
     assert sections == {"floating": "# new floating\n", "circular": "# The circular slick\n\nrings\n"}
     assert path.read_text().index("new floating") < path.read_text().index("rings")
     with pytest.raises(ValueError, match="study must be one of floating, circular"):
-        validation.write_section("square", [], path)
+        studies.write_section("square", [], path)
 
 
 SMALL = """
@@ -81,7 +81,7 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     assert cylinder == pytest.approx(math.pi / 4)
     assert rest == pytest.approx(cylinder, rel=0.03)
     assert volume == pytest.approx(rest, rel=0.01)
-    assert validation.spill_of(result).oil == rest
+    assert analysis.spill_of(result).oil == rest
     rows = circular.axis_rows(result)
     assert len(rows) == len(list(result.directory.glob("snapshot_*.vtk"))) > 2
     assert all(math.isfinite(row.speed_axis) and math.isfinite(row.speed_bulk) for row in rows)
@@ -92,7 +92,7 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     # A run's end time is rounded to 0.1 ms: one that ends within 0.05 ms short of a time
     # has reached it (the dx = 0.01 m run to 5 t_f ends 20 us short of it).
     end = circular.reached(result)
-    t_f = validation.spill_of(result).t_f
+    t_f = analysis.spill_of(result).t_f
     assert circular.reaches(result, end + 0.4e-4 / t_f)
     assert not circular.reaches(result, end + 0.6e-4 / t_f)
     assert circular.value_at(result, end + 0.4e-4 / t_f) == result.extent[-1]
@@ -109,8 +109,8 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     assert f"| circular-dx0.02 | {mean / 0.1:.1f} ({1000 * mean:.0f} mm) | " in text
     assert circular.mean_thickness(result, 5.0) is None
     # The shallow-water model of the release, and of the run's own layer at 2 t_f.
-    t_f = validation.spill_of(result).t_f
-    model = validation.shallow_water_of(result, 1.0)
+    t_f = analysis.spill_of(result).t_f
+    model = analysis.shallow_water_of(result, 1.0)
     assert f"| shallow water, Fr = 1 (Fay's k1) | {2 * model.at(t_f):.3f} | " \
         f"{2 * model.at(2 * t_f):.3f} | {2 * model.at(5 * t_f):.3f} |" in text
     assert f"| circular-dx0.02 | {circular.value_at(result, 1.0, 'diameter'):.3f} | " \
@@ -125,7 +125,7 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
     # The profiles against the model's layer at the same times (here 2 and 3 t_f).
     stored = np.unique(result.profile()["time"])
     near_two = float(stored[np.argmin(np.abs(stored - 2 * t_f))])
-    layer = validation.shallow_water_of(result, 1.0, profile_times=(near_two,))
+    layer = analysis.shallow_water_of(result, 1.0, profile_times=(near_two,))
     nodes, _ = layer.profiles[near_two]
     front = float(np.interp(near_two, result.time, result.extent)) / 2
     assert f"| {near_two / t_f:.2f} | {front:.3f}, {nodes[-1]:.3f} |" in text
@@ -234,8 +234,8 @@ def test_studies_reuse_the_runs_that_ended(tmp_path, monkeypatch):
     # run again; a long run is left out unless asked for.
     case = write_case(tmp_path, SMALL.replace("end_time = 2.5", "end_time = 0.5"), "circular.nml")
     monkeypatch.setattr(circular, "CASE", case)
-    monkeypatch.setattr(circular, "RUNS", [validation.Run("small", {}, end_factor=0.5),
-                                           validation.Run("long", {}, end_factor=0.6, long=True)])
+    monkeypatch.setattr(circular, "RUNS", [study.Run("small", {}, end_factor=0.5),
+                                           study.Run("long", {}, end_factor=0.6, long=True)])
     first = circular.run_studies(tmp_path / "runs", threads=1)
     assert list(first) == ["small"] and first["small"].status == "completed"
     assert circular.reached(first["small"]) == pytest.approx(0.5, rel=1e-3)

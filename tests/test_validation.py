@@ -9,7 +9,7 @@ import pytest
 
 from conftest import SMALL_CASE, write_case
 import pyslick
-from pyslick import validation
+from pyslick import analysis, validation
 from pyslick.result import Result
 
 
@@ -19,7 +19,7 @@ def test_similarity_coefficient_by_substitution():
     # u_N = Fr sqrt(g h_N) then gives l = k1 (g A t^2)^(1/3) with k1^3 = 27 Fr^2/(24 - 4 Fr^2).
     g, area = 1.4715, 1.0
     for froude in (0.9, 1.19, math.sqrt(2)):
-        k1 = validation.planar_k1(froude)
+        k1 = analysis.planar_k1(froude)
         length = lambda t: k1 * (g * area * t**2) ** (1 / 3)  # noqa: E731
         for t in (1.0, 3.0):
             l = length(t)
@@ -32,9 +32,9 @@ def test_similarity_coefficient_by_substitution():
             assert h_c > 0
         # The shape the document compares with is h / h_N of this solution.
         xi = np.array([0.0, 0.5, 1.0])
-        assert validation.similarity_shape(froude, xi)[-1] == pytest.approx(1.0)
-    assert validation.planar_k1(math.sqrt(2)) == pytest.approx(1.5)
-    assert validation.planar_k1(1.19) == pytest.approx(1.28, abs=0.005)
+        assert analysis.similarity_shape(froude, xi)[-1] == pytest.approx(1.0)
+    assert analysis.planar_k1(math.sqrt(2)) == pytest.approx(1.5)
+    assert analysis.planar_k1(1.19) == pytest.approx(1.28, abs=0.005)
 
 
 def fake_result(k1=1.2, exponent=2 / 3, tmp_path=None):
@@ -56,7 +56,7 @@ def fake_result(k1=1.2, exponent=2 / 3, tmp_path=None):
 
 @pytest.mark.parametrize("k1,exponent", [(1.5, 2 / 3), (0.9, 0.8)])
 def test_fit_recovers_exponent_and_coefficient(k1, exponent):
-    fitted = validation.fit(fake_result(k1, exponent))
+    fitted = analysis.fit(fake_result(k1, exponent))
     assert fitted.exponent_extent == pytest.approx(exponent, abs=1e-9)
     assert fitted.exponent_diameter == pytest.approx(exponent, abs=1e-9)
     if exponent == 2 / 3:
@@ -66,7 +66,7 @@ def test_fit_recovers_exponent_and_coefficient(k1, exponent):
 
 def test_observed_order():
     # Errors 0.4, 0.1, 0.025 against a limit of 1: second order.
-    assert validation.observed_order(1.4, 1.1, 1.025) == pytest.approx(2.0)
+    assert analysis.observed_order(1.4, 1.1, 1.025) == pytest.approx(2.0)
 
 
 @pytest.mark.parametrize("order", [0.5, 1.0, 2.0])
@@ -74,8 +74,8 @@ def test_richardson_recovers_the_limit_of_a_power_law(order):
     # u(h) = 3 - 0.7 h^p at h = 0.04, 0.02, 0.01: the limit 3, and the spacing with a
     # relative error of 1 % solves 0.7 h^p = 0.03.
     u = [3 - 0.7 * h**order for h in (0.04, 0.02, 0.01)]
-    assert validation.richardson(*u) == pytest.approx(3.0, rel=1e-12)
-    assert validation.spacing_for(0.01, *u, spacing=0.01) == pytest.approx(
+    assert analysis.richardson(*u) == pytest.approx(3.0, rel=1e-12)
+    assert analysis.spacing_for(0.01, *u, spacing=0.01) == pytest.approx(
         (0.03 / 0.7) ** (1 / order), rel=1e-9)
 
 
@@ -91,10 +91,10 @@ def test_time_against_error_scales_resumed_runs_and_finds_the_pareto_front():
     # steps: 80 s for all 400, 50 s to 5 t_f (the fake's t_f is 0.8244 s rounded).
     runs = {"coarse": run(0.04, 88.0, 400, 0, 0.8), "resumed": run(0.02, 20.0, 400, 300, 0.9),
             "slow": run(0.02, 200.0, 400, 0, 0.7), "fine": run(0.01, 400.0, 400, 0, 0.99)}
-    assert validation.loop_to(runs["coarse"], 5.0) == pytest.approx(55.0, rel=1e-4)
-    assert validation.loop_to(runs["resumed"], 5.0) == pytest.approx(50.0, rel=1e-4)
-    limit = validation.value_at(fake_result(), 5)
-    costs = validation.time_against_error(runs, ("coarse", "resumed", "slow", "fine", "none"),
+    assert analysis.loop_to(runs["coarse"], 5.0) == pytest.approx(55.0, rel=1e-4)
+    assert analysis.loop_to(runs["resumed"], 5.0) == pytest.approx(50.0, rel=1e-4)
+    limit = analysis.value_at(fake_result(), 5)
+    costs = analysis.time_against_error(runs, ("coarse", "resumed", "slow", "fine", "none"),
                                           limit)
     assert [c.name for c in costs] == ["resumed", "coarse", "slow", "fine"]
     assert [c.error for c in costs] == pytest.approx([0.1, 0.2, 0.3, 0.01])
@@ -203,16 +203,16 @@ def test_the_shallow_water_table_and_figure_of_a_small_planar_run(tmp_path):
     result = pyslick.run(pyslick.Case.load(case).replace(output_root=str(tmp_path / "runs")),
                          quiet=True, threads=1)
     froudes = {"shallow water, Fr = 1": 1.0, "shallow water, Fr = 1.2": 1.2}
-    text = "\n".join(validation.shallow_water_table({"floating": result}, froudes))
-    t_f = validation.spill_of(result).t_f
-    model = validation.shallow_water_of(result, 1.0)
+    text = "\n".join(analysis.shallow_water_table({"floating": result}, froudes))
+    t_f = analysis.spill_of(result).t_f
+    model = analysis.shallow_water_of(result, 1.0)
     assert not model.start_time and model.amount == pytest.approx(1.0)   # the 1 m column
     assert f"| shallow water, Fr = 1 | {2 * model.at(t_f):.3f} | {2 * model.at(2 * t_f):.3f} |" \
         in text
-    faster = validation.shallow_water_of(result, 1.2)
+    faster = analysis.shallow_water_of(result, 1.2)
     assert faster.at(5 * t_f) > model.at(5 * t_f)
-    assert f"| floating | {validation.value_at(result, 1, 'diameter'):.3f} | " \
-        f"{validation.value_at(result, 2, 'diameter'):.3f} | - | - | - | - | - |" in text
-    validation._plot_spread({"floating": result}, validation.spill_of(result),
+    assert f"| floating | {analysis.value_at(result, 1, 'diameter'):.3f} | " \
+        f"{analysis.value_at(result, 2, 'diameter'):.3f} | - | - | - | - | - |" in text
+    validation._plot_spread({"floating": result}, analysis.spill_of(result),
                             tmp_path / "spread.png", froudes)
     assert (tmp_path / "spread.png").is_file()

@@ -1,0 +1,57 @@
+"""A study of docs/validation.md: a set of runs of one shipped case, each with some case
+variables changed and run to its own end time in t_f, in ``<output_root>/validation/<run>/``
+(a finished run of the same effective case is reused); its analysis and its section of
+the document are its module's (pyslick.validation: the floating slick; pyslick.circular:
+the circular slick); pyslick.studies runs them and writes the document."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import fay
+from .case import Case
+from .result import Result
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run of a study: its name and the case variables it changes."""
+
+    name: str
+    overrides: dict[str, Any] = field(default_factory=dict)
+    end_factor: float = 8.0         #: end time in t_f of its own oil and column
+    long: bool = False              #: hours: run only when asked (validate --long)
+
+
+#: A run's end time is its end_factor t_f rounded to this many decimals of a second, so
+#: a run may end up to half of 10^-END_TIME_DECIMALS s short of end_factor t_f.
+END_TIME_DECIMALS = 4
+
+
+def case_of(run: Run, output_root: Path, source: Path) -> Case:
+    """The case of one run: `source` (a shipped case) with the run's changes, to its end
+    time in t_f of its own oil and column."""
+    base = Case.load(source)
+    overrides = dict(run.overrides)
+    height = overrides.get("column_height", base.get("column_height", 1.0))
+    oil = overrides.get("oil_density", base.get("oil_density", 850.0))
+    overrides["end_time"] = round(run.end_factor * fay.phase_end_time(height, oil, base.get("water_density", 1000.0)), END_TIME_DECIMALS)
+    # Checkpoints, so that an interrupted validation goes on where its runs stopped.
+    return base.replace(run_name=run.name, output_root=str(output_root / "validation"),
+                        progress=False, checkpoint_every=5000, **overrides)
+
+
+@dataclass(frozen=True)
+class Study:
+    """One section of docs/validation.md: its name (``validate --study NAME``), what it
+    validates, how its runs are run or reused (output_root, workers, long -> run name ->
+    result; the runs of hours only if long) and its section from their results (results,
+    the document's directory for its figures -> lines)."""
+
+    name: str
+    about: str
+    run: Callable[[Path, int, bool], dict[str, Result]]
+    document: Callable[[dict[str, Result], Path], list[str]]
