@@ -17,6 +17,7 @@ module slick_observers
   use slick_kernels, only: kernel_support_factor
   use slick_boundary, only: distance_to_plane
   use slick_health, only: health_record
+  use slick_phases, only: phase_table
   implicit none
   private
   public :: run_record, run_observers, series_names, profile_names, series_columns
@@ -42,6 +43,7 @@ module slick_observers
     real(dp), allocatable :: profile(:, :)
     integer :: profile_rows = 0
     type(particle_set) :: particles          !< the state at the end of the run
+    type(phase_table) :: phases              !< the run's phases (particles.csv's phase: a row)
     real(dp) :: wall_time = 0.0_dp           !< s, set-up, time loop and output
     real(dp) :: loop_time = 0.0_dp           !< s, the time loop alone
     type(health_record) :: health            !< extremes the health checks saw

@@ -108,6 +108,7 @@ contains
     state%skin = real(case%sph%neighbour_skin * kernel_support_factor &
                       * case%sph%smoothing_ratio * case%scene%particle_spacing, kind(state%skin))
     call start_solver(state)
+    record%phases = state%phases
     associate (p => state%particles, oil => state%phases%spreading)
       record%oil_particles = p%last(oil) - p%first(oil) + 1
       record%moving_particles = p%moving
@@ -385,9 +386,9 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(41)
+    type(summary_entry) :: entries(43)
     character(len=16) :: wait_policy
-    integer :: last, length, found
+    integer :: last, length, found, k
     real(dp), allocatable :: per_level(:)
     last = size(record%series, 1)
     entries(1) = text_entry('case', case%path)
@@ -448,6 +449,15 @@ contains
     entries(39) = integer_entry('level_splits', record%level_splits)
     entries(40) = integer_entry('level_merges', record%level_merges)
     entries(41) = real_entry('merge_kinetic_energy_lost_j', record%merge_energy_lost)
+    ! The phase table's names, particles.csv's phase k the k-th; the one D is of.
+    entries(42)%key = 'phases'
+    entries(42)%value = '['
+    do k = 1, record%phases%count
+      if (k > 1) entries(42)%value = trim(entries(42)%value)//','
+      entries(42)%value = trim(entries(42)%value)//'"'//trim(record%phases%name(k))//'"'
+    end do
+    entries(42)%value = trim(entries(42)%value)//']'
+    entries(43) = integer_entry('spreading_phase', record%phases%spreading)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

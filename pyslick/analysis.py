@@ -44,7 +44,7 @@ class Spill:
 
 def spill_of(result: Result) -> Spill:
     values = result.summary["case_values"]
-    oil = result.particles["phase"] == 1
+    oil = result.particles["phase"] == result.spreading_phase
     half = bool(values["symmetry"])
     rings = values.get("geometry", "planar") == "axisymmetric"
     # The oil at rest density (masses are constant; the lattice may round the column's

@@ -255,7 +255,8 @@ def axis_rows(result: Result) -> list[AxisRow]:
     for path in sorted(result.directory.glob("snapshot_*.vtk")):
         time, points, fields = _snapshot(path)
         phase = fields["phase"].astype(int)
-        moving = phase <= 2           # the oil and the water; walls and images after
+        oil_phase, water_phase = result.spreading_phase, result.phase_number("water")
+        moving = (phase == oil_phase) | (phase == water_phase)
         radius = points[:, 0] - axis
         on_axis = moving & (radius >= AXIS_BAND[0]) & (radius < AXIS_BAND[1])
         bulk = moving & (radius >= BULK_BAND[0]) & (radius < BULK_BAND[1])
@@ -263,19 +264,19 @@ def axis_rows(result: Result) -> list[AxisRow]:
         band = np.floor(points[:, 1] / 0.1).astype(int)
         deviation = np.full(len(radius), np.nan)
         excess = np.full(len(radius), np.nan)
-        for one in (1, 2):
+        for one in (oil_phase, water_phase):
             of_bulk = bulk & (phase == one)
             for depth in np.unique(band[of_bulk]):
                 layer = of_bulk & (band == depth)
                 here = (on_axis | bulk) & (phase == one) & (band == depth)
                 deviation[here] = fields["density"][here] / np.median(fields["density"][layer]) - 1
                 excess[here] = fields["pressure"][here] - np.median(fields["pressure"][layer])
-        oil = on_axis & (phase == 1)
+        oil = on_axis & (phase == oil_phase)
         row = AxisRow(time / t_f(result), _rms(speed[on_axis]), _rms(speed[bulk]),
                       _rms(deviation[on_axis]), _rms(deviation[bulk]),
                       float(level - points[oil, 1].min()) if np.any(oil) else 0.0)
         below_level = level - points[:, 1]
-        flowing = (phase == 2) & (below_level > FLOW_DEPTHS[0]) & (below_level < FLOW_DEPTHS[1])
+        flowing = (phase == water_phase) & (below_level > FLOW_DEPTHS[0]) & (below_level < FLOW_DEPTHS[1])
         if np.any(flowing & on_axis) and np.any(flowing & bulk):
             row.vz_water_axis = float(np.mean(fields["velocity"][flowing & on_axis, 1]))
             row.vz_water_bulk = float(np.mean(fields["velocity"][flowing & bulk, 1]))
@@ -316,7 +317,7 @@ def lattice_rows(result: Result) -> list[LatticeRow]:
         time, points, fields = _snapshot(path)
         phase = fields["phase"].astype(int)
         values = []
-        for one in (2, 1):
+        for one in (result.phase_number("water"), result.spreading_phase):
             own = points[phase == one, :2]
             distance, _ = cKDTree(own).query(own, k=2)
             nearest = distance[:, 1] / spacing
@@ -335,7 +336,7 @@ def oil_volume(result: Result) -> tuple[float, float, float]:
     oil's rest density (what the lattice placed: its mass over rho_o), and the cylinder's
     pi R^2 H, in m3."""
     p = result.particles
-    oil = (p["phase"] == 1) & (p["fixed"] == 0)
+    oil = (p["phase"] == result.spreading_phase) & (p["fixed"] == 0)
     spill = spill_of(result)
     return float(np.sum(p["mass"][oil] / p["density"][oil])), spill.oil, spill.volume
 
@@ -511,7 +512,7 @@ def shallow_water_from(result: Result, froude: float, factor: float = HANDOVER,
     last = int(np.max(np.nonzero(thickness > 0)[0]))
     edges = np.concatenate([[0.0], radius[:last + 1] + width / 2])
     _, points, fields = _snapshot(path)
-    oil = fields["phase"] == 1
+    oil = fields["phase"] == result.spreading_phase
     oil_radius, oil_speed = points[oil, 0] - centre, fields["velocity"][oil, 0]
     bin_of = np.digitize(oil_radius, edges) - 1
     speeds = np.array([oil_speed[bin_of == k].mean() if np.any(bin_of == k) else np.nan

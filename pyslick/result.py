@@ -29,7 +29,7 @@ class Result:
     final state of every particle (m, m/s, kg/m3, Pa, m, kg per metre of section), the
     in the order of the scene as built: the oil first (``oil_particles`` of them), then
     the water (still or moving) and the tank's wall particles; ``particles["phase"]``
-    tells which (1 the oil).
+    tells which: a number of ``phases`` (``phase_number``), ``spreading_phase`` the oil's.
     """
 
     name: str
@@ -49,6 +49,25 @@ class Result:
     #: m, the extent where the thickness profile, linear between its bins' centres,
     #: crosses the threshold, per stored step (None for a run stored before it was kept)
     extent_interpolated: np.ndarray | None = None
+
+    @property
+    def phases(self) -> list[str]:
+        """The run's phase table by name, in order: particles["phase"] k is the k-th
+        (a run stored before summary.json named them: the oil, then its water)."""
+        return list(self.summary.get("phases", ["oil", "water"]))
+
+    @property
+    def spreading_phase(self) -> int:
+        """particles["phase"] of the oil, the phase whose spreading D measures."""
+        return int(self.summary.get("spreading_phase", 1))
+
+    def phase_number(self, name: str) -> int:
+        """particles["phase"] of the phase `name` ('oil', 'water', 'wall', ...)."""
+        try:
+            return self.phases.index(name) + 1
+        except ValueError:
+            raise ValueError(f"{self.directory}: no phase {name!r}; the run has "
+                             f"{', '.join(self.phases)}") from None
 
     @property
     def diameter_final(self) -> float:

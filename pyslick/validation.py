@@ -353,7 +353,7 @@ def _conservation(results: dict[str, Result]) -> list[str]:
     for name in ("floating",):
         r = results[name]
         p = r.particles
-        oil, water = p["phase"] == 1, p["phase"] == 2
+        oil, water = p["phase"] == r.spreading_phase, p["phase"] == r.phase_number("water")
         values = r.summary["case_values"]
         level = values["water_depth"]
         spacing = values["particle_spacing"]

@@ -210,3 +210,10 @@ def test_every_shipped_case_steps(path, tmp_path):
     particles = np.loadtxt(result.directory / "particles.csv", delimiter=",", skiprows=1)
     assert np.all(np.isfinite(particles))
     assert len(particles) == summary["oil_particles"] + summary["water_particles"]
+    # The phases by name, the oil the one D is of: its particles are the oil's count.
+    assert result.phases[result.spreading_phase - 1] == "oil"
+    assert np.count_nonzero(result.particles["phase"] == result.spreading_phase) \
+        == summary["oil_particles"]
+    assert set(np.unique(result.particles["phase"])) <= set(range(1, len(result.phases) + 1))
+    with pytest.raises(ValueError, match="no phase 'gas'; the run has oil"):
+        result.phase_number("gas")
