@@ -42,6 +42,7 @@ solver_files = files(
   'fortran/slick_oils.f90',
   'fortran/slick_namelist.f90',
   'fortran/slick_fay.f90',
+  'fortran/slick_geometry.f90',
   'fortran/slick_hydrostatic_split.f90',
   'fortran/slick_model.f90',
   'fortran/slick_phases.f90',

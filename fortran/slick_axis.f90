@@ -15,22 +15,14 @@
 !> A particle that has no image between builds is one that was further than `reach`
 !> at the build: the list's skin keeps it beyond a support of the axis until the next.
 module slick_axis
-  use slick_kinds, only: dp, hp, wp, pi, dims
+  use slick_kinds, only: hp, wp, pi, dims
   use slick_particles, only: particle_set, copy_state
   use slick_refinement, only: split_particles
   implicit none
   private
-  public :: place_images, mirror_images, split_rings, ring_length
+  public :: place_images, mirror_images, split_rings
 
 contains
-
-  !> The length 2 pi |r| of the ring a particle at radius r stands for (m): its mass is
-  !> its density times its cell's area times this. The images behind the axis (r < 0)
-  !> stand for the rings of their particles.
-  elemental real(dp) function ring_length(radius)
-    real(dp), intent(in) :: radius
-    ring_length = 2.0_dp * pi * abs(radius)
-  end function ring_length
 
   !> Give the slots of phase `images` to the moving particles closer than `reach` to the
   !> axis x = axis_x, in index order, and park the rest at (axis_x - park, -park).

@@ -22,7 +22,7 @@ module slick_equations
   use slick_neighbours, only: pair_list
   use slick_level_coupling, only: level_coupling, couple_levels
   use slick_pair_loops, only: pair_loop_of, run_pair_loop, shepard_sums
-  use slick_axis, only: ring_length
+  use slick_geometry, only: geometry_axisymmetric, section_measure
   use slick_hydrostatic_split, only: rest_state
   implicit none
   private
@@ -49,9 +49,10 @@ module slick_equations
     !> which the pressure sums leave out, Pa, and the weight it balances, N/m3; zero
     !> without the split.
     real(wp), allocatable :: rest_pressure(:), rest_weight(:)
-    !> The circular slick: each particle's mass per unit length of its ring, m / (2 pi r),
-    !> the mass the pair loops weigh its cell of the meridian plane with.
-    real(wp), allocatable :: meridian_mass(:)
+    !> Each particle's mass over its geometry's measure (slick_geometry), the mass the
+    !> pair sums weigh it with: its mass in a planar section; in the circular slick its
+    !> ring's mass per unit length, m / (2 pi r), that of its cell of the meridian plane.
+    real(wp), allocatable :: pair_mass(:)
     logical :: fixed_ready = .false.             !< the fixed particles' values are set
     !> Where levels of resolution meet, the particles whose pressure sum is coupled.
     type(level_coupling) :: coupling
@@ -82,7 +83,7 @@ contains
     allocate (rates%rest_pressure(n), rates%rest_weight(n))
     rates%rest_pressure = 0.0_wp
     rates%rest_weight = 0.0_wp
-    if (model%axisymmetric) allocate (rates%meridian_mass(n))
+    allocate (rates%pair_mass(n))
     rates%fixed_ready = .false.
 
   end subroutine start_scheme
@@ -151,8 +152,8 @@ contains
       !$omp parallel private(a, first, last, self)
       !$omp do schedule(static)
       do a = 1, n
-        if (model%axisymmetric) rates%meridian_mass(a) = meridian_mass(model, particles, a)
-        rates%volume(a) = pair_mass(a) / particles%density(a)
+        rates%pair_mass(a) = pair_mass_of(model, particles, a)
+        rates%volume(a) = rates%pair_mass(a) / particles%density(a)
         numerator(a) = 0.0_hp
         denominator(a) = 0.0_hp
       end do
@@ -162,7 +163,7 @@ contains
       do a = first, last
         self = real(kernel_value(model%kernel, dims, 0.0_dp, &
                                  real(particles%smoothing_length(a), dp)), wp)
-        particles%density(a) = real((numerator(a) + pair_mass(a) * self) &
+        particles%density(a) = real((numerator(a) + rates%pair_mass(a) * self) &
                                     / (denominator(a) + rates%volume(a) * self), wp)
       end do
       !$omp end parallel
@@ -173,26 +174,10 @@ contains
     subroutine sums(kind, first_group, last_group)
       integer, intent(in) :: kind, first_group, last_group
       associate (b => pairs%block(kind))
-        if (model%axisymmetric) then
-          call shepard_sums(first_group, last_group, b%group_start, b%i, b%j, b%w, &
-                            rates%meridian_mass, rates%volume, rates%density, &
-                            rates%smoothing_length)
-        else
-          call shepard_sums(first_group, last_group, b%group_start, b%i, b%j, b%w, &
-                            particles%mass, rates%volume, rates%density, &
-                            rates%smoothing_length)
-        end if
+        call shepard_sums(first_group, last_group, b%group_start, b%i, b%j, b%w, &
+                          rates%pair_mass, rates%volume, rates%density, rates%smoothing_length)
       end associate
     end subroutine sums
-
-    pure real(wp) function pair_mass(a)
-      integer, intent(in) :: a
-      if (model%axisymmetric) then
-        pair_mass = rates%meridian_mass(a)
-      else
-        pair_mass = particles%mass(a)
-      end if
-    end function pair_mass
 
   end subroutine renormalise_density
 
@@ -351,7 +336,7 @@ contains
       end if
     end do
     !$omp end do
-    if (model%axisymmetric .and. model%variable_smoothing) &
+    if (model%geometry == geometry_axisymmetric .and. model%variable_smoothing) &
       call meridian_smoothing_rate(model, particles, rates)
     !$omp end parallel
 
@@ -359,11 +344,7 @@ contains
 
     subroutine loop_over(kind, first_group, last_group)
       integer, intent(in) :: kind, first_group, last_group
-      if (model%axisymmetric) then
-        call loop_with(kind, first_group, last_group, rates%meridian_mass)
-      else
-        call loop_with(kind, first_group, last_group, particles%mass)
-      end if
+      call loop_with(kind, first_group, last_group, rates%pair_mass)
     end subroutine loop_over
 
     subroutine loop_with(kind, first_group, last_group, mass)
@@ -403,14 +384,15 @@ contains
     !$omp end do
   end subroutine meridian_smoothing_rate
 
-  !> The circular slick: particle a's mass per unit length of its ring, m / (2 pi |r|).
-  pure real(wp) function meridian_mass(model, particles, a)
+  !> Particle a's mass over its geometry's measure: its mass in a planar section, its
+  !> ring's mass per unit length m / (2 pi |r|) in the circular slick.
+  pure real(wp) function pair_mass_of(model, particles, a)
     type(sph_model), intent(in) :: model
     type(particle_set), intent(in) :: particles
     integer, intent(in) :: a
-    meridian_mass = particles%mass(a) &
-      / real(ring_length(real(particles%pos(a, 1), dp) - model%axis_x), wp)
-  end function meridian_mass
+    pair_mass_of = particles%mass(a) &
+      / real(section_measure(model%geometry, real(particles%pos(a, 1), dp) - model%axis_x), wp)
+  end function pair_mass_of
 
   !> Inside a parallel region: compute once per particle what every pair of it would
   !> otherwise recompute (P/rho^2, the volume m/rho, the viscosities), and clear the sums.
@@ -454,12 +436,8 @@ contains
     !> Particle a's values, with the viscosity of phase `phase`.
     subroutine per_particle(a, phase)
       integer, intent(in) :: a, phase
-      if (model%axisymmetric) then
-        rates%meridian_mass(a) = meridian_mass(model, particles, a)
-        rates%volume(a) = rates%meridian_mass(a) / particles%density(a)
-      else
-        rates%volume(a) = particles%mass(a) / particles%density(a)
-      end if
+      rates%pair_mass(a) = pair_mass_of(model, particles, a)
+      rates%volume(a) = rates%pair_mass(a) / particles%density(a)
       if (model%split%depth > 0.0_dp) call rest_state(model%split, &
         real(particles%pos(a, dims), dp), rates%rest_pressure(a), rates%rest_weight(a))
       rates%pressure_over_rho2(a) = (particles%pressure(a) - rates%rest_pressure(a)) &

@@ -63,11 +63,7 @@ contains
 
   pure integer function integrator_id(name)
     character(len=*), intent(in) :: name
-    integer :: k
-    integrator_id = 0
-    do k = 1, size(integrator_names)
-      if (trim(name) == trim(integrator_names(k))) integrator_id = k
-    end do
+    integrator_id = findloc(integrator_names, name, dim=1)
   end function integrator_id
 
   !> Choose the loops and allocate the work space once, so the step loop allocates

@@ -3,6 +3,7 @@
 module slick_model
   use slick_kinds, only: dp, wp, dims
   use slick_hydrostatic_split, only: rest_column
+  use slick_geometry, only: geometry_planar
   implicit none
   private
   public :: sph_model
@@ -33,10 +34,10 @@ module slick_model
     logical :: variable_smoothing = .true.    !< Eq. 5
     !> Unit normal of the symmetry plane, into the fluid (a scene run by halves).
     real(wp) :: symmetry_normal(dims) = 0.0_wp
-    !> The circular slick: the scene is the meridian plane (r, z) of an axisymmetric
-    !> flow, r = x - axis_x (docs/model.md, "The circular slick").
-    logical :: axisymmetric = .false.
-    real(wp) :: axis_x = 0.0_wp               !< m, x of the axis
+    !> slick_geometry's constant: a planar section, or the meridian plane (r, z) of an
+    !> axisymmetric flow, r = x - axis_x (the circular slick; docs/model.md).
+    integer :: geometry = geometry_planar
+    real(wp) :: axis_x = 0.0_wp               !< m, x of the axis (axisymmetric)
     real(wp) :: axis_park = 0.0_wp            !< m, where unused axis images wait (slick_axis)
     real(wp) :: axis_split_area = huge(1.0_wp) !< m2, a particle's largest meridian area
   end type sph_model

@@ -11,7 +11,7 @@ module slick_observers
   use slick_case, only: case_config
   use slick_profile, only: thickness_profile, slick_extent, interpolated_extent
   use slick_particles, only: particle_set
-  use slick_axis, only: ring_length
+  use slick_geometry, only: section_measure
   use slick_integrator, only: solver_state
   use slick_output, only: write_snapshot
   use slick_kernels, only: kernel_support_factor
@@ -224,11 +224,10 @@ contains
     associate (p => state%particles)
       first = p%first(state%phases%spreading)
       last = p%last(state%phases%spreading)
-      ! Each particle's area in the section: of the circular slick, its ring's volume
-      ! over the ring's length.
-      area = p%mass(first:last) / p%density(first:last)
-      if (case%scene%geometry == 'axisymmetric') area = area / real(ring_length( &
-        real(p%pos(first:last, 1), dp) - case%scene%column_centre), wp)
+      ! Each particle's area in the section: its volume over what its cell sweeps.
+      area = p%mass(first:last) / p%density(first:last) &
+             / real(section_measure(state%model%geometry, &
+                                    real(p%pos(first:last, 1), dp) - case%scene%column_centre), wp)
       call thickness_profile(p%pos(first:last, 1), area, 0.0_dp, case%output%profile_bin, &
                              thickness)
     end associate

@@ -10,7 +10,7 @@ module slick_scene
                           interaction_axis, moving_phase_count
   use slick_particles, only: particle_set, allocate_particles
   use slick_boundary, only: plane_set, make_planes
-  use slick_axis, only: ring_length
+  use slick_geometry, only: geometry_id, geometry_axisymmetric, section_measure
   use slick_equations, only: tait_density, tait_sound_speed, tait_pressure, tait_hydrostatic
   use slick_kernels, only: kernel_id, kernel_support_factor, lattice_moment
   use slick_hydrostatic_split, only: split_water, tabulate_rest_column
@@ -50,10 +50,12 @@ contains
     model%variable_smoothing = case%sph%variable_smoothing
     ! The symmetry plane x = column_centre, the fluid on its +x side.
     if (case%scene%symmetry) model%symmetry_normal(1) = 1.0_wp
-    model%axisymmetric = case%scene%geometry == 'axisymmetric'
-    if (model%axisymmetric) model%axis_x = real(case%scene%column_centre, wp)
-    if (model%axisymmetric) model%axis_park = real(park_distance(case), wp)
-    if (model%axisymmetric) model%axis_split_area = real(2.0_dp * case%scene%particle_spacing**2, wp)
+    model%geometry = geometry_id(case%scene%geometry)
+    if (model%geometry == geometry_axisymmetric) then
+      model%axis_x = real(case%scene%column_centre, wp)
+      model%axis_park = real(park_distance(case), wp)
+      model%axis_split_area = real(2.0_dp * case%scene%particle_spacing**2, wp)
+    end if
   end function build_model
 
   !> Where the levels of the moving water stand (slick_refinement): particle_spacing is
@@ -167,7 +169,7 @@ contains
                        f%water_viscosity)
         call add_phase(phases, 'wall', .false., f%water_density, p%eos_b, p%eos_gamma, &
                        f%water_viscosity, fixed_as=interaction_wall)
-        if (case%scene%geometry == 'axisymmetric') then
+        if (geometry_id(case%scene%geometry) == geometry_axisymmetric) then
           call add_phase(phases, 'axis', .false., f%water_density, p%eos_b, p%eos_gamma, &
                          f%water_viscosity, fixed_as=interaction_axis)
         else if (case%scene%symmetry) then
@@ -271,7 +273,7 @@ contains
     g = rest_gravity(case)
     hydrostatic = case%sph%initial_pressure == 'hydrostatic'
     halved = case%scene%symmetry
-    circular = case%scene%geometry == 'axisymmetric'
+    circular = geometry_id(case%scene%geometry) == geometry_axisymmetric
     ! The tank's (or the half tank's) left edge. The half column is laid from the plane:
     ! nint(column_width / (2 dx)) columns, so an odd number of columns in the whole
     ! column rounds its half up (docs/model.md).
@@ -295,9 +297,9 @@ contains
       particles%smoothing_length(k) = real(case%sph%smoothing_ratio * spacing, wp)
       particles%mass(k) = particles%density(k) * real(spacing**dims, wp)
     end do
-    ! A particle of the circular slick is the ring swept by its cell about the axis.
-    if (case%scene%geometry == 'axisymmetric') particles%mass = particles%mass &
-      * real(ring_length(real(particles%pos(:, 1), dp) - case%scene%column_centre), wp)
+    ! A particle is what its cell sweeps: a metre of a planar section, or its ring.
+    particles%mass = particles%mass * real(section_measure(geometry_id(case%scene%geometry), &
+      real(particles%pos(:, 1), dp) - case%scene%column_centre), wp)
     do k = 1, particles%count
       associate (p => particles%phase(k))
         if (phases%moves(p)) then
