@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import (FIT_WINDOW, fay_axisymmetric, fay_planar, fit, fronts, observed_order,
+from .analysis import (FIT_WINDOW, Spill, fay_axisymmetric, fay_planar, fit, fronts, observed_order,
                        planar_k1, plot_profile_against, richardson, shallow_water_of,
                        shallow_water_table, similarity_shape, spacing_for, spill_of,
                        time_against_error, value_at)
@@ -102,11 +102,23 @@ def run_studies(output_root: Path = ROOT / "runs", workers: int = 2,
 
 # ---- Analysis: everything the document says, from the stored results. ----
 
-def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C901
+def _document(results: dict[str, Result], figures: Path) -> list[str]:
+    """The floating slick's section of docs/validation.md, its figures into `figures`."""
     main = results["floating"]
     spill = spill_of(main)
-    main_fit = fit(main)
+    froudes = {"shallow water, Fr = 1": 1.0}
     front = fronts(main)
+    if front:
+        mean = float(np.mean([f.froude for f in front]))
+        froudes[f"shallow water, Fr = {mean:.3f} (the floating run's front)"] = mean
+    return (_spreading(results, spill) + _shallow_water(results, spill, froudes, figures)
+            + _front(main, spill, front, figures) + _late(results) + _convergence(results)
+            + _others(results) + _conservation(results))
+
+
+def _spreading(results: dict[str, Result], spill: Spill) -> list[str]:
+    """The section's opening and D and the extent against Fay's laws."""
+    main_fit = fit(results["floating"])
     lines = [
         "# The floating slick against physics",
         "",
@@ -150,35 +162,43 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
         "![D(t) and the extent against Fay's laws](validation_spread.png)",
         "",
     ]
-    froudes = {"shallow water, Fr = 1": 1.0}
-    if front:
-        mean = float(np.mean([f.froude for f in front]))
-        froudes[f"shallow water, Fr = {mean:.3f} (the floating run's front)"] = mean
+    return lines
+
+
+def _shallow_water(results: dict[str, Result], spill: Spill, froudes: dict[str, float],
+                   figures: Path) -> list[str]:
+    """The runs against the shallow-water model of the same release, and the spread's
+    figure."""
     _plot_spread(results, spill, figures / "validation_spread.png", froudes)
     resolution = {r.name: results[r.name] for r in STUDIES["resolution"] if r.name in results}
-    lines += ["## The shallow-water model of the same release", "",
-              "`pyslick.shallow_water` solves the layer's depth-averaged equations on deep, "
-              "still water from the column at rest, its front at u_N = Fr sqrt(g' h_N) "
-              "(Rottman & Simpson 1983; tests/test_shallow_water.py: its slumping at the dam "
-              "break's exact speed, its late times the similarity solution of the next "
-              "section). It is what hydrostatic spreading of this release does over the "
-              "fitting window, the reference for an exponent over a finite window. It is "
-              "hydrostatic from the first instant, where the square column is not, and its "
-              "water is deep and still, where the runs' moves: before about 2 t_f it models "
-              "the collapse rather than checks it.", ""] \
+    return ["## The shallow-water model of the same release", "",
+            "`pyslick.shallow_water` solves the layer's depth-averaged equations on deep, "
+            "still water from the column at rest, its front at u_N = Fr sqrt(g' h_N) "
+            "(Rottman & Simpson 1983; tests/test_shallow_water.py: its slumping at the dam "
+            "break's exact speed, its late times the similarity solution of the next "
+            "section). It is what hydrostatic spreading of this release does over the "
+            "fitting window, the reference for an exponent over a finite window. It is "
+            "hydrostatic from the first instant, where the square column is not, and its "
+            "water is deep and still, where the runs' moves: before about 2 t_f it models "
+            "the collapse rather than checks it.", ""] \
         + shallow_water_table(resolution, froudes) + [""]
 
-    lines += ["## The front", "",
-              "The similarity solution of a planar slick spreading as a layer on deep water "
-              "(shallow water equations, u = 2x/(3t), h quadratic in x) has l = k1 (g' A "
-              "t^2)^(1/3) with k1^3 = 27 Fr^2 / (24 - 4 Fr^2), Fr = u_N / sqrt(g' h_N) the "
-              "front's Froude number: checked here by substitution (h = h_c + x^2/(9 g' "
-              "t^2) from the momentum equation, h_N from the front condition, A from the "
-              "area under h), and Fr = sqrt(2) gives Fay's 1.5. The run's own front: u_N "
-              "from the extent's local power law, h_N the largest thickness over the outer "
-              "fifth of the slick.", "",
-              "| t / t_f | l (m) | u_N (m/s) | h_N (m) | Fr | k1 of the similarity solution |",
-              "|---|---|---|---|---|---|"]
+
+def _front(main: Result, spill: Spill, front: list, figures: Path) -> list[str]:
+    """The run's front against the similarity solution at its Froude number, and the
+    profile's figure."""
+    main_fit = fit(main)
+    lines = ["## The front", "",
+            "The similarity solution of a planar slick spreading as a layer on deep water "
+            "(shallow water equations, u = 2x/(3t), h quadratic in x) has l = k1 (g' A "
+            "t^2)^(1/3) with k1^3 = 27 Fr^2 / (24 - 4 Fr^2), Fr = u_N / sqrt(g' h_N) the "
+            "front's Froude number: checked here by substitution (h = h_c + x^2/(9 g' "
+            "t^2) from the momentum equation, h_N from the front condition, A from the "
+            "area under h), and Fr = sqrt(2) gives Fay's 1.5. The run's own front: u_N "
+            "from the extent's local power law, h_N the largest thickness over the outer "
+            "fifth of the slick.", "",
+            "| t / t_f | l (m) | u_N (m/s) | h_N (m) | Fr | k1 of the similarity solution |",
+            "|---|---|---|---|---|---|"]
     for f in front:
         lines.append(f"| {f.time / spill.t_f:.2f} | {value_at(main, f.time / spill.t_f) / 2:.3f} | "
                      f"{f.speed:.3f} | {f.thickness:.3f} | {f.froude:.3f} | "
@@ -192,10 +212,6 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: 
                   ""]
         plot_profile_against(main, froude, similarity_shape, figures / "validation_profile.png")
 
-    lines += _late(results)
-    lines += _convergence(results)
-    lines += _others(results)
-    lines += _conservation(results)
     return lines
 
 
