@@ -130,5 +130,6 @@ py.install_sources(
   'pyslick/study.py',
   'pyslick/studies.py',
   'pyslick/analysis.py',
+  'pyslick/batch.py',
   'pyslick/plot.py',
   subdir: 'pyslick')

@@ -13,7 +13,8 @@ from scipy.optimize import brentq
 from .case import Case
 from .errors import STATUS_NO_BRACKET, PyslickError
 from .result import Result, load_result
-from .sweep import is_finished, run_name, variant
+from .batch import is_finished
+from .sweep import run_name, variant
 
 
 class CalibrationError(PyslickError, ValueError):

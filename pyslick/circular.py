@@ -93,7 +93,7 @@ def run_studies(output_root: Path = ROOT / "runs", long: bool = False,
     series up to the stop are part of what the section reports); an interrupted one goes
     on from its checkpoint."""
     from .errors import SimulationError
-    from .sweep import is_run_of, run_one
+    from .batch import is_run_of, run_one
 
     directory = output_root / "validation"
     out = {}

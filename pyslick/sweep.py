@@ -1,27 +1,24 @@
-"""The batch CR sweep: one case over several restitution coefficients, in parallel, with
-the paper's Table 2, Table 3 and Figure 6 written from the stored results.
+"""The CR sweep: one case over several restitution coefficients, in parallel, with the
+paper's Table 2, Table 3 and Figure 6 written from the stored results, and the paper's
+models side by side (the floating and circular slicks beside the rigid plane).
 
 Runs go to ``<output_root>/<sweep name>/cr<CR>/``; a run whose directory already holds a
 finished result for the same effective case is not run again, so an interrupted sweep
-resumes where it stopped. Workers are processes (the Fortran core keeps per-process
-state, so one run per process at a time): local ones by default, or the workers of an
-existing Dask distributed cluster given its scheduler address.
+resumes where it stopped (pyslick.batch: local processes by default, or the workers of
+an existing Dask distributed cluster given its scheduler address).
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import os
-import tempfile
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Sequence
 
 from . import paper
-from .case import Case, effective_case, result_free_variables, solver_digest
+from .batch import dask_submitter, execute, is_finished, probe_scheduler, progress_bar
+from .case import Case
 from .result import Result, load_result
 
 
@@ -47,70 +44,6 @@ def variant(case: Case, restitution: float, directory: Path) -> Case:
     """The case of one run of the sweep."""
     return case.replace(cr=restitution, run_name=run_name(restitution),
                         output_root=str(directory))
-
-
-def is_finished(case: Case, directory: Path) -> bool:
-    """True when `directory` holds a finished run of exactly this case."""
-    if not is_run_of(case, directory):
-        return False
-    return json.loads((directory / "summary.json").read_text()).get("status") == "completed"
-
-
-def is_run_of(case: Case, directory: Path) -> bool:
-    """True when `directory` holds a run of exactly this case by this build of the
-    solver (summary.json's solver_digest), however it ended."""
-    if not (directory / "summary.json").is_file() or not (directory / "case.nml").is_file():
-        return False
-    summary = json.loads((directory / "summary.json").read_text())
-    if summary.get("solver_digest") != solver_digest():
-        return False
-    import f90nml
-
-    with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
-        wanted = effective_case(case.write(Path(scratch) / "wanted.nml"), case.label)
-    stored = f90nml.read(directory / "case.nml")
-    return _plain(wanted) == _plain(stored, like=_plain(wanted))
-
-
-def _plain(namelist, like: dict | None = None) -> dict:
-    """The values of a namelist that decide its results. With `like`, a variable that
-    `namelist` lacks (it was written before the variable existed) takes the solver's
-    default, which is what that older run did."""
-    free = result_free_variables()
-    plain = {group: {k: (v.strip() if isinstance(v, str) else v) for k, v in values.items()
-                     if k not in free}
-             for group, values in namelist.items()}
-    if like is not None:
-        defaults = _solver_defaults()
-        for group, values in like.items():
-            for name in values:
-                if name not in plain.get(group, {}) and name in defaults.get(group, {}):
-                    plain.setdefault(group, {})[name] = defaults[group][name]
-    return plain
-
-
-def _solver_defaults() -> dict:
-    """Every variable's value in a case file that sets none."""
-    with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
-        empty = Path(scratch) / "empty.nml"
-        empty.write_text("")
-        return _plain(effective_case(empty, "defaults"))
-
-
-def run_one(groups: dict, name: str, source: str | None, threads: int | None) -> str:
-    """Worker: run one case in this process on `threads` threads; its run directory.
-    A run that left a checkpoint (an interrupted sweep or validation) goes on from it."""
-    from .errors import CaseError
-    from .runner import run
-
-    case = Case(groups, name=name, source=Path(source) if source else None)
-    directory = Path(groups["output"]["output_root"]) / groups["output"]["run_name"]
-    if (directory / "checkpoint.bin").is_file():
-        try:
-            return str(run(case, quiet=True, threads=threads, resume=True).directory)
-        except CaseError:
-            pass  # the checkpoint of another case: start afresh
-    return str(run(case, quiet=True, threads=threads).directory)
 
 
 def sweep(case: Case | str | os.PathLike[str],
@@ -140,12 +73,12 @@ def sweep(case: Case | str | os.PathLike[str],
             pending.append((restitution, one))
 
     if pending and scheduler:
-        _probe(scheduler)
-    bar = _progress_bar(len(restitutions), progress, initial=len(reused))
+        probe_scheduler(scheduler)
+    bar = progress_bar(len(restitutions), progress, initial=len(reused))
     try:
         if pending:
-            submit = _dask_submitter(scheduler) if scheduler else None
-            for restitution in _execute(pending, workers, submit):
+            submit = dask_submitter(scheduler) if scheduler else None
+            for restitution in execute(pending, workers, submit):
                 bar(restitution)
     finally:
         bar(None)
@@ -154,86 +87,6 @@ def sweep(case: Case | str | os.PathLike[str],
     outcome = SweepResult(directory, results, reused)
     outcome.files = write_outputs(outcome)
     return outcome
-
-
-def _execute(pending: list[tuple[float, Case]], workers: int | None,
-             submit: Callable | None) -> Iterable[float]:
-    """Run the pending cases; yield each CR as its run finishes."""
-    cores = os.cpu_count() or 1
-    if submit is not None:
-        # A Dask worker runs one task per thread slot: one OpenMP thread each.
-        yield from submit([(cr, (dict(c.groups), c.name, str(c.source) if c.source else None, 1))
-                           for cr, c in pending])
-        return
-    workers = max(1, min(workers or cores, len(pending)))
-    # More threads than cores in all make OpenMP spin against itself: share the cores.
-    threads = max(1, cores // workers)
-    jobs = [(cr, (dict(c.groups), c.name, str(c.source) if c.source else None, threads))
-            for cr, c in pending]
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        futures = {pool.submit(run_one, *arguments): cr for cr, arguments in jobs}
-        for future in as_completed(futures):
-            future.result()
-            yield futures[future]
-
-
-def _dask_submitter(address: str) -> Callable:
-    def submit(jobs):
-        from distributed import Client, as_completed as dask_completed
-
-        try:
-            client = Client(address, timeout="10s")
-        except (OSError, TimeoutError) as error:
-            raise _no_scheduler(address, error) from None
-        with client:
-            futures = {client.submit(run_one, *arguments, pure=False): cr
-                       for cr, arguments in jobs}
-            for future in dask_completed(futures):
-                future.result()
-                yield futures[future]
-
-    return submit
-
-
-def _probe(address: str) -> None:
-    """Fail at once when nothing listens at a tcp:// address (the Dask client would retry
-    for its whole timeout): before any progress bar."""
-    import socket
-    from urllib.parse import urlparse
-
-    parsed = urlparse(address if "://" in address else f"tcp://{address}")
-    if parsed.scheme == "tcp" and parsed.hostname and parsed.port:
-        try:
-            socket.create_connection((parsed.hostname, parsed.port), timeout=3).close()
-        except OSError as error:
-            raise _no_scheduler(address, error) from None
-
-
-def _no_scheduler(address: str, error: Exception):
-    from .errors import STATUS_USAGE, PyslickError
-
-    return PyslickError(f"--scheduler {address}: no Dask scheduler answers there "
-                        f"({type(error).__name__}: {error}); start one with `dask scheduler` "
-                        "and `dask worker ADDRESS --nthreads 1`, or leave --scheduler out to "
-                        "run on this machine", STATUS_USAGE)
-
-
-def _progress_bar(total: int, enabled: bool, initial: int) -> Callable[[float | None], None]:
-    """A function to call with each finished CR, and with None at the end."""
-    if not enabled:
-        return lambda _: None
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, initial=initial, desc="sweep", unit="run")
-
-    def update(restitution: float | None) -> None:
-        if restitution is None:
-            bar.close()
-        else:
-            bar.set_postfix_str(f"CR = {restitution:g} done")
-            bar.update()
-
-    return update
 
 
 def table2_rows(results: dict[float, Result]) -> list[dict[str, Any]]:

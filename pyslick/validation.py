@@ -78,7 +78,7 @@ def run_studies(output_root: Path = ROOT / "runs", workers: int = 2,
                 long: bool = False) -> dict[str, Result]:
     """Run (or reuse) every run, the long ones only if `long`; name -> Result of every
     finished run (a long run not yet finished is left out)."""
-    from .sweep import is_finished, run_one
+    from .batch import is_finished, run_one
 
     every = {run.name: run for run in runs()}
     cases = {name: case_of(run, output_root, CASE) for name, run in every.items()}

@@ -120,7 +120,7 @@ def test_interrupted_run_keeps_its_results_and_resumes(executable, tmp_path, sig
     assert float(series[-1].split(",")[0]) == pytest.approx(stopped_at)
     assert not list(run_directory.glob("*.part"))
     # An interrupted run is not a finished one: sweeps run it again.
-    from pyslick.sweep import is_finished
+    from pyslick.batch import is_finished
     assert not is_finished(pyslick.Case.load(case), run_directory)
 
     resumed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
@@ -221,7 +221,7 @@ def test_health_checks_stop_with_a_diagnosis(executable, small_case, tmp_path, e
     assert (directory / f"snapshot_{step:07d}.vtk").is_file()
     assert not list(directory.glob("*.part"))
     # Sweeps do not take it for a finished run, and Python raises with the same words.
-    from pyslick.sweep import is_finished
+    from pyslick.batch import is_finished
 
     assert not is_finished(pyslick.Case.load(case), directory)
     with pytest.raises(pyslick.SimulationError, match="unstable at step"):
@@ -249,7 +249,7 @@ def test_a_file_that_cannot_be_written_mid_run_keeps_the_rest(executable, small_
     series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1, ndmin=2)
     assert series[-1, 0] == pytest.approx(40 * summary["time_step_s"], rel=1e-12)
     assert len(np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)) == 100
-    from pyslick.sweep import is_finished
+    from pyslick.batch import is_finished
 
     assert not is_finished(pyslick.Case.load(case), directory)
     assert pyslick.load_result(directory).status == "failed"

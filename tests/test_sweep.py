@@ -89,7 +89,8 @@ def test_a_run_from_before_a_variable_existed_is_reused_at_its_default(small_cas
                                 if not line.strip().startswith("geometry")) + "\n")
     assert sweep(small_case, [0.5], output_root=root, progress=False).reused == [0.5]
     # Not when the case asks for another value than the one the older run had.
-    from pyslick.sweep import is_finished, variant
+    from pyslick.batch import is_finished
+    from pyslick.sweep import variant
 
     directory = first.directory / run_name(0.5)
     case = variant(pyslick.Case.load(small_case), 0.5, first.directory)

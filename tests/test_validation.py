@@ -106,11 +106,11 @@ def test_time_against_error_scales_resumed_runs_and_finds_the_pareto_front():
 def test_runs_of_hours_run_only_when_asked(monkeypatch, tmp_path, long):
     # Every run but the long one has finished; nothing is run unless --long asks, and an
     # unfinished long run is left out of the document's results.
-    import pyslick.sweep
+    import pyslick.batch
 
     long_names = {r.name for r in validation.runs() if r.long}
     assert long_names == {"dx0.01"}
-    monkeypatch.setattr(pyslick.sweep, "is_finished",
+    monkeypatch.setattr(pyslick.batch, "is_finished",
                         lambda case, directory: directory.name not in long_names)
     submitted = []
 
