@@ -27,10 +27,10 @@ contains
   !> Read and run a case file; `label` is how messages name it, `quiet` /= 0 silences
   !> the progress lines, `resume` /= 0 goes on from the run directory's checkpoint.
   !> `directory` is the run directory written. Python's other threads run meanwhile.
-  subroutine run(path, label, quiet, resume, status, message, directory)
+  subroutine run(path, label, quiet, resume, overwrite, status, message, directory)
     !f2py threadsafe
     character(len=*), intent(in) :: path, label
-    integer(c_int), intent(in) :: quiet, resume
+    integer(c_int), intent(in) :: quiet, resume, overwrite
     integer(c_int), intent(out) :: status
     character(len=512), intent(out) :: message
     character(len=1024), intent(out) :: directory
@@ -41,7 +41,7 @@ contains
     call read_case(path, label, case, code, message)
     if (code == status_ok) then
       if (quiet /= 0) case%output%progress = .false.
-      call run_case(case, resume /= 0, record, code, message)
+      call run_case(case, resume /= 0, overwrite /= 0, record, code, message)
       directory = record%directory
     end if
     status = code

@@ -3,7 +3,8 @@
 module slick_simulation
   use, intrinsic :: iso_fortran_env, only: output_unit
   use slick_kinds, only: dp, i8, precision_name
-  use slick_status, only: status_ok, status_output_failed, status_interrupted, status_unstable
+  use slick_status, only: status_ok, status_output_failed, status_interrupted, status_unstable, &
+                          status_unfinished_run
   use slick_namelist, only: read_text_file
   use slick_checkpoint, only: read_checkpoint, case_fingerprint, checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
@@ -41,12 +42,14 @@ module slick_simulation
 contains
 
   !> Run the case to its end time and write its run directory. With `resume`, continue
-  !> from the checkpoint in the run directory. Ctrl-C or SIGTERM stop the run after the
-  !> step in progress: it writes its results so far (summary status "interrupted") and a
-  !> checkpoint to resume from, and returns status_interrupted.
-  subroutine run_case(case, resume, record, status, message)
+  !> from the checkpoint in the run directory. A fresh run refuses a run directory that
+  !> holds an unfinished run (status_unfinished_run) unless `overwrite`. Ctrl-C or SIGTERM
+  !> stop the run after the step in progress: it writes its results so far (summary
+  !> status "interrupted") and a checkpoint to resume from, and returns
+  !> status_interrupted.
+  subroutine run_case(case, resume, overwrite, record, status, message)
     type(case_config), intent(in) :: case
-    logical, intent(in) :: resume
+    logical, intent(in) :: resume, overwrite
     type(run_record), intent(out) :: record
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
@@ -58,7 +61,8 @@ contains
     watch%echo = case%output%progress
     call system_clock(watch%clock_start, watch%clock_rate)
     call set_up_scene(case, state, record)
-    call open_run_directory(case, resume, record, watch%fingerprint, status, message)
+    call open_run_directory(case, resume, overwrite, record, watch%fingerprint, status, &
+                            message)
     if (status /= status_ok) return
     call choose_time_step(case, state, record, watch%echo)
     call start_observers(watch, case, state, record, &
@@ -116,12 +120,13 @@ contains
     end associate
   end subroutine set_up_scene
 
-  !> The run directory made, a fresh run's old outputs removed, and the case as the run
-  !> reads it written there (case.nml.part until the run's results are written); the
-  !> fingerprint a checkpoint must carry to resume this run.
-  subroutine open_run_directory(case, resume, record, fingerprint, status, message)
+  !> The run directory made, a fresh run's old outputs removed (an unfinished run's only
+  !> with `overwrite`), and the case as the run reads it written there (case.nml.part
+  !> until the run's results are written); the fingerprint a checkpoint must carry to
+  !> resume this run.
+  subroutine open_run_directory(case, resume, overwrite, record, fingerprint, status, message)
     type(case_config), intent(in) :: case
-    logical, intent(in) :: resume
+    logical, intent(in) :: resume, overwrite
     type(run_record), intent(inout) :: record
     character(len=:), allocatable, intent(out) :: fingerprint
     integer, intent(out) :: status
@@ -136,6 +141,10 @@ contains
       status = status_output_failed
       message = trim(record%directory)//': cannot create the run directory'
       return
+    end if
+    if (.not. (resume .or. overwrite)) then
+      call refuse_unfinished(record%directory, status, message)
+      if (status /= status_ok) return
     end if
     ! A resumed run keeps the files of the run it continues (an interrupted one's, say)
     ! until its own replace them.
@@ -152,6 +161,45 @@ contains
     ! A checkpoint resumes only in the build that wrote it: another one's numbers differ.
     fingerprint = 'solver '//solver_digest//new_line('a')//case_fingerprint(case_text)
   end subroutine open_run_directory
+
+  !> status_unfinished_run when `directory` holds an unfinished run: a summary whose
+  !> status is not "completed" (a run that stopped keeps what it computed, and only the
+  !> user may let a fresh run replace it), or a checkpoint without a summary (a run
+  !> killed before it could write one).
+  subroutine refuse_unfinished(directory, status, message)
+    character(len=*), intent(in) :: directory
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    character(len=:), allocatable :: summary, ended
+    character(len=*), parameter :: key = '"status": "'
+    logical :: summarised, checkpointed
+    integer :: at
+    status = status_ok
+    message = ''
+    ended = ''
+    inquire (file=trim(directory)//'/summary.json', exist=summarised)
+    inquire (file=trim(directory)//'/'//checkpoint_file, exist=checkpointed)
+    if (summarised) then
+      call read_text_file(trim(directory)//'/summary.json', summary, status, message)
+      at = 0
+      if (status == status_ok) at = index(summary, key)
+      if (at > 0) then
+        at = at + len(key)
+        ended = summary(at:at + index(summary(at:), '"') - 2)
+        if (ended == 'completed') ended = ''
+        if (len(ended) > 0) ended = 'a run that ended "'//ended//'"'
+      end if
+      status = status_ok
+      message = ''
+    else if (checkpointed) then
+      ended = 'the checkpoint of a run that did not finish'
+    end if
+    if (len(ended) == 0) return
+    status = status_unfinished_run
+    message = absolute_path(directory)//' holds '//ended//'; --resume goes on from it '// &
+              '(pyslick.run(..., resume=True)), --overwrite replaces it (overwrite=True), '// &
+              'or give the run another run_name'
+  end subroutine refuse_unfinished
 
   !> The case's time step, or the stable one when it gives 0; a warning when the case's
   !> exceeds the stable one.

@@ -1,5 +1,6 @@
-!> slick_sph [--resume] CASE.nml: run one case and write its run directory; with
-!> --resume, go on from the checkpoint in the run directory.
+!> slick_sph [--resume | --overwrite] CASE.nml: run one case and write its run directory;
+!> with --resume, go on from the checkpoint in the run directory; with --overwrite,
+!> replace an unfinished run there.
 !> The exit status is one of those of slick_status (README.md lists them).
 program slick_sph
   use, intrinsic :: iso_fortran_env, only: output_unit, error_unit
@@ -13,36 +14,43 @@ program slick_sph
   type(run_record) :: record
   character(len=path_length) :: path
   character(len=message_length) :: message
-  integer :: status, last
-  logical :: resume
+  character(len=path_length) :: argument
+  integer :: status, last, k
+  logical :: resume, overwrite
 
   resume = .false.
-  if (command_argument_count() == 1) then
-    call get_command_argument(1, path)
-    if (trim(path) == '--help' .or. trim(path) == '-h') then
-      write (output_unit, '(a)') 'usage: slick_sph [--resume] CASE.nml', '', &
+  overwrite = .false.
+  path = ''
+  do k = 1, command_argument_count()
+    call get_command_argument(k, argument)
+    select case (trim(argument))
+    case ('--help', '-h')
+      write (output_unit, '(a)') 'usage: slick_sph [--resume | --overwrite] CASE.nml', '', &
         'Run the case file CASE.nml (Fortran namelists; README.md lists every group and', &
         'variable) and write its run directory, output_root/run_name (default runs/ and the', &
         'case file''s stem, relative to the working directory). With --resume, go on from', &
-        'the checkpoint in the run directory. OMP_NUM_THREADS sets the threads.', &
+        'the checkpoint in the run directory. A run directory that holds an unfinished run', &
+        '(interrupted, or stopped by a check) is not replaced unless --overwrite is given.', &
+        'OMP_NUM_THREADS sets the threads.', &
         'Exit status 0 when the run finished; README.md tables the others.'
       stop
-    end if
-  end if
-  if (command_argument_count() == 2) then
-    call get_command_argument(1, path)
-    resume = trim(path) == '--resume'
-    call get_command_argument(2, path)
-  end if
-  if (command_argument_count() /= 1 .and. .not. resume) then
-    write (error_unit, '(a)') 'usage: slick_sph [--resume] CASE.nml   (a namelist case '// &
-      'file, see README.md)'
-    stop status_usage, quiet=.true.
-  end if
-  if (.not. resume) call get_command_argument(1, path)
+    case ('--resume')
+      resume = .true.
+    case ('--overwrite')
+      overwrite = .true.
+    case default
+      if (argument(1:1) == '-') call usage('unknown option '//trim(argument))
+      if (len_trim(path) > 0) call usage('one case file only, got '//trim(path)//' and '// &
+                                         trim(argument))
+      path = argument
+    end select
+  end do
+  if (len_trim(path) == 0) call usage('no case file given')
+  if (resume .and. overwrite) call usage('--resume goes on from a run, --overwrite '// &
+                                         'replaces it: give one')
 
   call read_case(path, path, case, status, message)
-  if (status == status_ok) call run_case(case, resume, record, status, message)
+  if (status == status_ok) call run_case(case, resume, overwrite, record, status, message)
   if (status /= status_ok) then
     write (error_unit, '(a)') 'slick_sph: error: '//trim(message)
     stop status, quiet=.true.
@@ -68,4 +76,15 @@ program slick_sph
   write (output_unit, '(a)') '  results in         '//absolute_path(record%directory)
   if (len_trim(record%warning) > 0) write (output_unit, '(a)') '  warning            '// &
     trim(record%warning)
+
+contains
+
+  !> The command line was wrong: say how, and how it goes.
+  subroutine usage(what)
+    character(len=*), intent(in) :: what
+    write (error_unit, '(a)') 'slick_sph: error: '//what//'; usage: slick_sph [--resume | '// &
+      '--overwrite] CASE.nml   (a namelist case file, see README.md)'
+    stop status_usage, quiet=.true.
+  end subroutine usage
+
 end program slick_sph

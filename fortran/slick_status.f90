@@ -6,7 +6,8 @@ module slick_status
   private
   public :: status_ok, status_usage, status_missing_file, status_bad_syntax
   public :: status_bad_value, status_output_failed, status_unstable, status_no_bracket
-  public :: status_interrupted, status_count, status_codes, status_names, status_meanings
+  public :: status_interrupted, status_unfinished_run, status_count, status_codes
+  public :: status_names, status_meanings
 
   integer, parameter :: status_ok = 0
   !> The command line was wrong (no case file given).
@@ -25,23 +26,26 @@ module slick_status
   integer, parameter :: status_no_bracket = 8
   !> Ctrl-C or SIGTERM stopped the run; what it had is written, marked as interrupted.
   integer, parameter :: status_interrupted = 9
+  !> A fresh run would overwrite an unfinished one (a checkpoint, or a run that stopped).
+  integer, parameter :: status_unfinished_run = 10
 
-  integer, parameter :: status_count = 9
+  integer, parameter :: status_count = 10
   integer, parameter :: status_codes(status_count) = [status_ok, status_usage, &
     status_missing_file, status_bad_syntax, status_bad_value, status_output_failed, &
-    status_unstable, status_no_bracket, status_interrupted]
+    status_unstable, status_no_bracket, status_interrupted, status_unfinished_run]
   !> Names as Python's exceptions and the README use them.
   character(len=*), parameter :: status_names(status_count) = [character(len=16) :: &
     'ok', 'usage', 'missing_file', 'bad_syntax', 'bad_value', 'output_failed', 'unstable', &
-    'no_bracket', 'interrupted']
+    'no_bracket', 'interrupted', 'unfinished_run']
   character(len=*), parameter :: status_meanings(status_count) = [character(len=96) :: &
     'finished', &
-    'usage: no case file given (slick_sph [--resume] CASE.nml)', &
+    'usage: no case file given, or an unknown option (slick_sph [--resume | --overwrite] CASE.nml)', &
     'the case file does not exist or cannot be read', &
     'unknown group or variable, malformed namelist, value of the wrong type', &
     'a value outside what is allowed (the message says what is)', &
     'the run directory or a file in it cannot be written (or, in Python, read)', &
     'a health check failed: the run went unstable (the message names the check and a remedy)', &
     'calibrate: no CR in [0, 1] reaches the target (the message gives the reachable range)', &
-    'interrupted by Ctrl-C or SIGTERM; results so far written, --resume goes on']
+    'interrupted by Ctrl-C or SIGTERM; results so far written, --resume goes on', &
+    'the run directory holds an unfinished run: --resume goes on, --overwrite starts afresh']
 end module slick_status

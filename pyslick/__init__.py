@@ -11,7 +11,8 @@ The public surface::
 
 from . import fay
 from .case import Case, case_variables
-from .errors import CaseError, OutputError, PyslickError, RunInterrupted, SimulationError
+from .errors import (CaseError, OutputError, PyslickError, RunInterrupted, SimulationError,
+                     UnfinishedRunError)
 from .result import Result, load_result
 from .runner import run
 
@@ -23,6 +24,7 @@ __all__ = [
     "Result",
     "RunInterrupted",
     "SimulationError",
+    "UnfinishedRunError",
     "case_variables",
     "fay",
     "load_result",

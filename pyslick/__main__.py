@@ -74,7 +74,8 @@ def _fortran_es(value: float) -> str:
 def command_run(args: argparse.Namespace) -> int:
     from .runner import run
 
-    result = run(args.case, quiet=args.quiet, resume=args.resume, **_overrides(args.set))
+    result = run(args.case, quiet=args.quiet, resume=args.resume, overwrite=args.overwrite,
+                 **_overrides(args.set))
     _print_summary(result)
     if args.plot:
         figure = result.directory / "diameter.png"
@@ -229,6 +230,9 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress lines")
     run.add_argument("--resume", action="store_true",
                      help="go on from the checkpoint in the run directory")
+    run.add_argument("--overwrite", action="store_true",
+                     help="replace an unfinished run (interrupted, or stopped by a check) in "
+                     "the run directory")
     run.add_argument("--plot", action="store_true",
                      help="also draw D(t) against Fay into RUN_DIR/diameter.png")
     run.set_defaults(handler=command_run)

@@ -83,7 +83,9 @@ def run_one(groups: dict, name: str, source: str | None, threads: int | None) ->
             return str(run(case, quiet=True, threads=threads, resume=True).directory)
         except CaseError:
             pass  # the checkpoint of another case: start afresh
-    return str(run(case, quiet=True, threads=threads).directory)
+    # The caller has found the stored run is not the one wanted (another case or build),
+    # or not finished and without a checkpoint to go on from: it is replaced.
+    return str(run(case, quiet=True, threads=threads, overwrite=True).directory)
 
 
 def execute(pending: list[tuple[float, Case]], workers: int | None,

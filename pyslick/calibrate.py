@@ -13,7 +13,7 @@ from scipy.optimize import brentq
 from .case import Case
 from .errors import STATUS_NO_BRACKET, PyslickError
 from .result import Result, load_result
-from .batch import is_finished
+from .batch import is_finished, run_one
 from .sweep import run_name, variant
 
 
@@ -53,8 +53,6 @@ def calibrate(case: Case | str | os.PathLike[str], *, target: float | None = Non
     ``<output_root>/<name>/cr<CR>/`` and reused when present. Raises CalibrationError,
     with the range of diameters CR can reach, when the target is out of reach.
     """
-    from .runner import run
-
     if not isinstance(case, Case):
         case = Case.load(case)
     if overrides:
@@ -73,7 +71,9 @@ def calibrate(case: Case | str | os.PathLike[str], *, target: float | None = Non
             raise PyslickError(f"calibration did not converge in {max_runs} runs", 8)
         one = variant(case, restitution, directory)
         folder = directory / run_name(restitution)
-        result: Result = load_result(folder) if is_finished(one, folder) else run(one, quiet=True)
+        if not is_finished(one, folder):
+            run_one(dict(one.groups), one.name, str(one.source) if one.source else None, None)
+        result: Result = load_result(folder)
         if not fay_target:
             fay_target.append(result.fay_diameter_final)
         runs[restitution] = result.diameter_final

@@ -26,6 +26,7 @@ STATUS_OUTPUT_FAILED = STATUSES["output_failed"][0]
 STATUS_UNSTABLE = STATUSES["unstable"][0]
 STATUS_NO_BRACKET = STATUSES["no_bracket"][0]
 STATUS_INTERRUPTED = STATUSES["interrupted"][0]
+STATUS_UNFINISHED_RUN = STATUSES["unfinished_run"][0]
 
 
 class PyslickError(Exception):
@@ -65,6 +66,14 @@ class RunInterrupted(PyslickError, KeyboardInterrupt):
     status = STATUS_INTERRUPTED
 
 
+class UnfinishedRunError(PyslickError, FileExistsError):
+    """A fresh run would replace an unfinished one in its run directory (an interrupted
+    run, or one a health check stopped): ``run(..., resume=True)`` goes on from it,
+    ``overwrite=True`` replaces it."""
+
+    status = STATUS_UNFINISHED_RUN
+
+
 def error_for_status(status: int, message: str) -> PyslickError:
     """The exception that reports a non-zero solver status."""
     if status in (STATUS_MISSING_FILE, STATUS_BAD_SYNTAX, STATUS_BAD_VALUE):
@@ -75,4 +84,6 @@ def error_for_status(status: int, message: str) -> PyslickError:
         return SimulationError(message, status)
     if status == STATUS_INTERRUPTED:
         return RunInterrupted(message, status)
+    if status == STATUS_UNFINISHED_RUN:
+        return UnfinishedRunError(message, status)
     return PyslickError(message, status)

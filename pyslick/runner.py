@@ -13,7 +13,7 @@ from .result import Result, load_result
 
 
 def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: int | None = None,
-        resume: bool = False, **overrides: Any) -> Result:
+        resume: bool = False, overwrite: bool = False, **overrides: Any) -> Result:
     """Run a case and return its Result.
 
     `case` is a namelist file or a Case; keyword overrides set case variables by name
@@ -23,6 +23,9 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     With `resume`, the run goes on from the checkpoint in its run directory (written
     every ``checkpoint_every`` steps, and when a run is interrupted) and gives the same
     numbers as a run that never stopped; ``end_time`` may be raised to run longer.
+    A fresh run does not replace an unfinished run in its directory (interrupted, or
+    stopped by a health check: UnfinishedRunError) unless `overwrite`; a completed one
+    it replaces.
     Raises CaseError for bad input (or a checkpoint of another case), SimulationError
     when a health check fails, RunInterrupted on Ctrl-C or SIGTERM (after writing the
     results so far), OutputError when the run directory cannot be written. `threads` sets
@@ -37,6 +40,9 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     if overrides:
         case = case.replace(**overrides)
     api = _api()
+    if resume and overwrite:
+        raise CaseError(f"{case.label}: resume=True goes on from a run, overwrite=True "
+                        "replaces it: give one")
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
                                 or threads < 1):
         raise CaseError(f"{case.label}: threads={threads!r}: give a whole number >= 1")
@@ -49,7 +55,7 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
             api.set_threads(threads or 0)
             # The solver runs without the GIL (f2py threadsafe): other threads go on.
             status, message, directory = api.run(_c_text(path), _c_text(case.label),
-                                                 int(quiet), int(resume))
+                                                 int(quiet), int(resume), int(overwrite))
     if status != 0:
         raise error_for_status(int(status), _text(message))
     # The files are the one way results come back: the same as the executable's.

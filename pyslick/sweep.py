@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from . import paper
-from .batch import dask_submitter, execute, is_finished, probe_scheduler, progress_bar
+from .batch import (dask_submitter, execute, is_finished, probe_scheduler, progress_bar,
+                    run_one)
 from .case import Case
 from .result import Result, load_result
 
@@ -202,7 +203,6 @@ def slick_run(name: str, output_root: str | os.PathLike[str] = "runs",
     particle meets a plane, the tank's walls and bottom, which wall particles keep the
     fluid from and which the slick does not reach by t_f: one run serves every CR."""
     from . import fay
-    from .runner import run
 
     if name not in SLICKS:
         raise ValueError(f"slick_run: name must be one of {', '.join(SLICKS)}, not {name!r}")
@@ -213,9 +213,9 @@ def slick_run(name: str, output_root: str | os.PathLike[str] = "runs",
     one = base.replace(run_name=name, output_root=str(Path(output_root) / f"paper-{name}"),
                        end_time=round(t_f, 4), progress=False)
     directory = Path(output_root) / f"paper-{name}" / name
-    if is_finished(one, directory):
-        return load_result(directory)
-    return run(one, quiet=True, threads=threads)
+    if not is_finished(one, directory):
+        run_one(dict(one.groups), one.name, str(source), threads)
+    return load_result(directory)
 
 
 def write_model_comparison(full: SweepResult, reduced: SweepResult, floating: Result,

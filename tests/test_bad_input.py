@@ -1,6 +1,7 @@
 """Bad input: one clear line naming file, group and variable; a documented exit status
 from the executable, the same message as an exception from Python, no traceback."""
 
+import re
 import subprocess
 import sys
 
@@ -112,12 +113,17 @@ def test_missing_file(executable, tmp_path):
         pyslick.run(missing)
 
 
-@pytest.mark.parametrize("arguments", [[], ["a.nml", "b.nml"], ["--resum", "a.nml"],
-                                       ["--resume", "a.nml", "b.nml"]])
-def test_usage_without_argument(executable, arguments):
+@pytest.mark.parametrize("arguments, what", [
+    ([], "no case file given"), (["a.nml", "b.nml"], "one case file only"),
+    (["--resum", "a.nml"], "unknown option --resum"), (["--version"], "unknown option --version"),
+    (["--resume", "a.nml", "b.nml"], "one case file only"),
+    (["--resume", "--overwrite", "a.nml"], "--resume goes on from a run, --overwrite replaces")])
+def test_usage_without_argument(executable, arguments, what):
     completed = subprocess.run([str(executable), *arguments], capture_output=True, text=True)
     assert completed.returncode == 2
-    assert completed.stderr.startswith("usage: slick_sph [--resume] CASE.nml")
+    assert completed.stderr.startswith(f"slick_sph: error: {what}")
+    assert "usage: slick_sph [--resume | --overwrite] CASE.nml" in completed.stderr
+    assert len(completed.stderr.strip().splitlines()) == 1
 
 
 def test_unknown_override_names_the_variable(small_case):
@@ -134,7 +140,7 @@ def test_unknown_override_names_the_variable(small_case):
 def test_help_of_the_executable(executable):
     completed = subprocess.run([str(executable), "--help"], capture_output=True, text=True)
     assert completed.returncode == 0
-    assert completed.stdout.startswith("usage: slick_sph [--resume] CASE.nml")
+    assert completed.stdout.startswith("usage: slick_sph [--resume | --overwrite] CASE.nml")
     assert "README.md" in completed.stdout
 
 
@@ -172,7 +178,9 @@ def test_readme_status_table_is_the_solvers():
     readme = (ROOT / "README.md").read_text()
     rows = {}
     for line in readme.splitlines():
-        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        # Markdown cells split at the pipes that are not escaped (\| is a pipe in a cell).
+        cells = [cell.strip().replace("\\|", "|")
+                 for cell in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
         if len(cells) == 3 and cells[0].isdigit():
             rows[int(cells[0])] = cells[1].replace("`", "")
     assert rows == {code: meaning for code, meaning in STATUSES.values()}

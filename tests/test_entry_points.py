@@ -299,8 +299,43 @@ def test_a_fresh_run_leaves_no_stale_file(executable, small_case, tmp_path):
              "snapshot_0000100.vtk", "profile.csv"]
     for name in stale + ["notes.txt"]:
         (directory / name).write_text("old")
+    # A completed run's directory: a fresh run replaces it.
+    (directory / "summary.json").write_text('{\n  "status": "completed"\n}\n')
     assert run_executable(executable, small_case, tmp_path).returncode == 0
     names = {p.name for p in directory.iterdir()}
     assert not names & (set(stale) - {"profile.csv"})
     assert (directory / "profile.csv").read_text() != "old"
     assert "notes.txt" in names           # not the solver's: kept
+
+
+@pytest.mark.parametrize("left, ended", [
+    ({"summary.json": '{\n  "status": "interrupted"\n}\n', "checkpoint.bin": "state"},
+     'a run that ended "interrupted"'),
+    ({"summary.json": '{\n  "status": "unstable"\n}\n'}, 'a run that ended "unstable"'),
+    ({"checkpoint.bin": "state"}, "the checkpoint of a run that did not finish")])
+def test_a_fresh_run_does_not_replace_an_unfinished_one(executable, small_case, tmp_path, left,
+                                                        ended):
+    directory = tmp_path / "runs" / "small"
+    directory.mkdir(parents=True)
+    for name, text in left.items():
+        (directory / name).write_text(text)
+    completed = run_executable(executable, small_case, tmp_path)
+    assert completed.returncode == 10
+    assert completed.stderr.count("\n") == 1
+    assert f"runs/small holds {ended}; --resume goes on from it" in completed.stderr
+    assert "--overwrite replaces it" in completed.stderr
+    # Nothing of it was touched: not the checkpoint's bytes, not the summary.
+    assert {p.name: p.read_text() for p in directory.iterdir()} == left
+    with pytest.raises(pyslick.UnfinishedRunError, match=ended):
+        pyslick.run(small_case)
+    assert {p.name: p.read_text() for p in directory.iterdir()} == left
+    # Asked to, a fresh run replaces it.
+    completed = subprocess.run([str(executable), "--overwrite", str(small_case)], cwd=tmp_path,
+                               capture_output=True, text=True)
+    assert completed.returncode == 0, completed.stderr
+    assert json.loads((directory / "summary.json").read_text())["status"] == "completed"
+    assert not (directory / "checkpoint.bin").exists()
+    assert pyslick.run(small_case, overwrite=True).status == "completed"
+    with pytest.raises(pyslick.CaseError, match="give one"):
+        pyslick.run(small_case, resume=True, overwrite=True)
+
