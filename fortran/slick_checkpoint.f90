@@ -13,7 +13,7 @@
 !> another case, or of a build of another precision, is refused.
 module slick_checkpoint
   use slick_kinds, only: dp, dims, message_length, precision_name
-  use slick_status, only: status_ok, status_bad_value, status_missing_file
+  use slick_status, only: status_ok, status_bad_value, status_usage
   use slick_case, only: variable_count, variable_name, variable_is_free
   use slick_phases, only: interaction_count, max_phases, moving_phase_count
   use slick_particles, only: allocate_particles, allocate_half_steps, write_fields, read_fields
@@ -135,7 +135,7 @@ contains
     open (newunit=unit, file=path, access='stream', form='unformatted', status='old', &
           action='read', iostat=ios, iomsg=io_message)
     if (ios /= 0) then
-      status = status_missing_file
+      status = status_usage
       message = trim(path)//': no checkpoint to resume from (run with checkpoint_every > 0, '// &
                 'or interrupt a run, to make one)'
       return

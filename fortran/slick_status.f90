@@ -10,7 +10,8 @@ module slick_status
   public :: status_names, status_meanings
 
   integer, parameter :: status_ok = 0
-  !> The command line was wrong (no case file given).
+  !> The command line was wrong (no case file given, an unknown option, --resume where
+  !> there is no checkpoint).
   integer, parameter :: status_usage = 2
   !> The case file does not exist or cannot be read.
   integer, parameter :: status_missing_file = 3
@@ -39,7 +40,7 @@ module slick_status
     'no_bracket', 'interrupted', 'unfinished_run']
   character(len=*), parameter :: status_meanings(status_count) = [character(len=96) :: &
     'finished', &
-    'usage: no case file given, or an unknown option (slick_sph [--resume | --overwrite] CASE.nml)', &
+    'usage: no case file, an unknown option, or --resume with no checkpoint to resume from', &
     'the case file does not exist or cannot be read', &
     'unknown group or variable, malformed namelist, value of the wrong type', &
     'a value outside what is allowed (the message says what is)', &

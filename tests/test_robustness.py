@@ -180,7 +180,9 @@ def test_resume_refuses_what_it_cannot_continue(executable, tmp_path, change, wo
         checkpoint.write_bytes(data.replace(digest, digest[::-1]))
     completed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
                                capture_output=True, text=True, timeout=120)
-    assert completed.returncode in (3, 5), completed.stderr
+    # No checkpoint: the command line asked for what is not there (usage, 2); one that
+    # cannot be continued: a value not allowed (5).
+    assert completed.returncode == (2 if change == "" else 5), completed.stderr
     assert words in completed.stderr and "Backtrace" not in completed.stderr
     # The finished run's results are still there.
     assert (tmp_path / "runs" / "c" / "summary.json").is_file()
