@@ -42,7 +42,15 @@ def _spill(result: Result) -> tuple[float, dict, float, float]:
 
 def continue_with_fay(result: Result, until: float = 3.0 * 3600.0, points: int = 400,
                       spreading_coefficient: float = DEFAULT_SPREADING_COEFFICIENT) -> Handoff:
-    """D(t) from the end of `result` (t_f) to `until` by Fay's later regimes."""
+    """D(t) from the end of `result` (t_f) to `until` by Fay's later regimes. A run that
+    did not complete ends before t_f: UnfinishedRunError."""
+    if result.status != "completed":
+        from .errors import UnfinishedRunError
+
+        raise UnfinishedRunError(
+            f"{result.directory}: the run ended \"{result.status}\" at t = "
+            f"{result.time[-1]:.4f} s, before its end time: the handoff starts from a "
+            "completed run (--resume it first, or run it again)")
     volume, props, nu, g = _spill(result)
     t_f, d_f = float(result.time[-1]), result.diameter_final
     delta = fay.buoyancy_fraction(**props)

@@ -30,8 +30,11 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
         gravity = result.summary.get("gravity_model", "?")
         label = f"SPH, CR = {restitution:.2f}, {gravity} g" if restitution is not None \
             else f"SPH, {result.name}"
+        ended = "" if result.status == "completed" else \
+            f" ({result.status} at {result.time[-1]:.3f} s)"
         ax.plot(result.time, result.diameter, ls=styles[k % len(styles)], lw=1.6 - 0.25 * (k % 4),
-                label=f"{label}: D(t_f) = {result.diameter_final:.3f} m")
+                label=f"{label}: D({result.time[-1]:.3g} s) = {result.diameter_final:.3f} m"
+                f"{ended}")
     reference = results[0]
     t = np.linspace(0.0, reference.time[-1], 200)
     ax.plot(t, reference.fay_diameter(t), "k--",

@@ -44,6 +44,8 @@ BAD_CASES = [
      ["&sph", "hydrostatic_split", "<= water_depth", "3.5"]),
     ("zero_spacing", "&scene particle_spacing = 0.0 /", 5,
      ["&scene", "particle_spacing", "> 0"]),
+    ("too_coarse_for_sph", "&scene particle_spacing = 0.7 /", 5,
+     ["&scene", "particle_spacing", "at least 2 particles across the column", "0.7"]),
     ("column_outside_tank", "&scene column_centre = 19.8 /", 5,
      ["&scene", "column_centre", "inside 0 <= x <= tank_length"]),
     ("column_above_tank", "&scene column_height = 1.2 /", 5,

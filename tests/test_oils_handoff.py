@@ -1,5 +1,8 @@
 """Oil presets and the hand-off to Fay's later regimes."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -54,3 +57,16 @@ def test_handoff_starts_from_the_sph_diameter(executable, small_case, tmp_path):
     tau = handoff.time[5] - handoff.start_time + handoff.virtual_start
     expected = 2 * fay.gravity_viscous_radius(tau, np.pi / 4, 850.0, 1000.0, nu)
     assert handoff.diameter[5] == pytest.approx(expected, rel=1e-12)
+
+
+def test_handoff_refuses_a_run_that_did_not_complete(executable, small_case, tmp_path):
+    assert run_executable(executable, small_case, tmp_path).returncode == 0
+    summary = tmp_path / "runs" / "small" / "summary.json"
+    summary.write_text(summary.read_text().replace('"completed"', '"interrupted"'))
+    result = pyslick.load_result(tmp_path / "runs" / "small")
+    with pytest.raises(pyslick.UnfinishedRunError, match='ended "interrupted" at t = 0.1000 s'):
+        continue_with_fay(result)
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "handoff",
+                                str(tmp_path / "runs" / "small")], capture_output=True, text=True)
+    assert completed.returncode == 10
+    assert completed.stderr.startswith("pyslick: error: ") and "Traceback" not in completed.stderr
