@@ -11,7 +11,9 @@ without running it).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
+import time
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -129,6 +131,16 @@ def command_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _stage(what: str):
+    """One line when a stage of a long command starts and one when it ends, with its time:
+    a quiet command still says what it is doing."""
+    start = time.monotonic()
+    print(f"pyslick: {what}: started", flush=True)
+    yield
+    print(f"pyslick: {what}: done in {time.monotonic() - start:.0f} s", flush=True)
+
+
 def command_paper(args: argparse.Namespace) -> int:
     """Both gravity models of the rigid plane over the paper's CR values, and the floating
     and circular slicks: every table and figure."""
@@ -136,16 +148,20 @@ def command_paper(args: argparse.Namespace) -> int:
 
     outcomes = {}
     for gravity in ("full", "reduced"):
-        outcome = sweep(args.case, _restitutions(None), output_root=args.output_root,
-                        name=f"paper-{gravity}-gravity", workers=args.workers,
-                        scheduler=args.scheduler, progress=not args.quiet,
-                        gravity_model=gravity)
+        with _stage(f"the rigid plane under {gravity} gravity, CR = "
+                    f"{', '.join(f'{cr:g}' for cr in _restitutions(None))}"):
+            outcome = sweep(args.case, _restitutions(None), output_root=args.output_root,
+                            name=f"paper-{gravity}-gravity", workers=args.workers,
+                            scheduler=args.scheduler, progress=not args.quiet,
+                            gravity_model=gravity)
         outcomes[gravity] = outcome
         print((outcome.directory / "table2.md").read_text())
         print((outcome.directory / "table3.md").read_text())
         print("pyslick: wrote " + ", ".join(str(path) for path in outcome.files) + "\n")
-    floating = slick_run("floating", args.output_root)
-    circular = slick_run("circular", args.output_root)
+    with _stage("the floating slick (cases/floating.nml) to t_f"):
+        floating = slick_run("floating", args.output_root)
+    with _stage("the circular slick (cases/circular.nml) to t_f"):
+        circular = slick_run("circular", args.output_root)
     files = write_model_comparison(outcomes["full"], outcomes["reduced"], floating, circular,
                                    Path(args.output_root) / "paper-models")
     print(files[1].read_text())

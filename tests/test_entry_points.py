@@ -339,3 +339,14 @@ def test_a_fresh_run_does_not_replace_an_unfinished_one(executable, small_case, 
     with pytest.raises(pyslick.CaseError, match="give one"):
         pyslick.run(small_case, resume=True, overwrite=True)
 
+
+
+def test_a_stage_of_a_quiet_command_says_when_it_starts_and_ends(capsys):
+    from pyslick.__main__ import _stage
+
+    with _stage("the floating slick to t_f"):
+        print("work")
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "pyslick: the floating slick to t_f: started"
+    assert lines[1] == "work"
+    assert re.fullmatch(r"pyslick: the floating slick to t_f: done in \d+ s", lines[2])
