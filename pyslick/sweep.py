@@ -63,7 +63,6 @@ def sweep(case: Case | str | os.PathLike[str],
     if overrides:
         case = case.replace(**overrides)
     directory = Path(output_root) / (name or f"sweep-{case.name}")
-    directory.mkdir(parents=True, exist_ok=True)
 
     pending, reused = [], []
     for restitution in restitutions:
@@ -75,12 +74,19 @@ def sweep(case: Case | str | os.PathLike[str],
 
     if pending and scheduler:
         probe_scheduler(scheduler)
+    # A sweep that fails before its first run leaves no empty directory behind.
+    created = not directory.exists()
+    directory.mkdir(parents=True, exist_ok=True)
     bar = progress_bar(len(restitutions), progress, initial=len(reused))
     try:
         if pending:
             submit = dask_submitter(scheduler) if scheduler else None
             for restitution in execute(pending, workers, submit):
                 bar(restitution)
+    except BaseException:
+        if created and not any(directory.iterdir()):
+            directory.rmdir()
+        raise
     finally:
         bar(None)
 

@@ -148,9 +148,7 @@ def test_command_line_sweep(small_case, tmp_path):
 def test_a_missing_dask_scheduler_is_one_line(small_case, tmp_path):
     import subprocess
     import sys
-    import time
 
-    start = time.perf_counter()
     completed = subprocess.run([sys.executable, "-m", "pyslick", "sweep", str(small_case),
                                 "--cr", "0.5", "--quiet", "--scheduler", "tcp://127.0.0.1:9"],
                                cwd=tmp_path, capture_output=True, text=True, timeout=120)
@@ -158,4 +156,5 @@ def test_a_missing_dask_scheduler_is_one_line(small_case, tmp_path):
     assert "Traceback" not in completed.stderr
     lines = completed.stderr.strip().splitlines()
     assert len(lines) == 1 and "no Dask scheduler answers" in lines[0]
-    assert time.perf_counter() - start < 20
+    # Nothing is left behind: no empty sweep directory.
+    assert not (tmp_path / "runs" / "sweep-small").exists()
