@@ -37,8 +37,9 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
 &boundary restitution = {restitution} /
 &output progress = .false., run_name = 'stress' /
 """, "stress.nml")
-    completed = subprocess.run([str(executable), str(case)], cwd=tmp_path, capture_output=True,
-                               text=True, timeout=120)
+    # The examples share one run directory: each replaces the last, unstable ones too.
+    completed = subprocess.run([str(executable), "--overwrite", str(case)], cwd=tmp_path,
+                               capture_output=True, text=True, timeout=120)
     output = completed.stdout + completed.stderr
     assert completed.returncode in (0, 7), output
     assert "Fortran runtime error" not in output and "Backtrace" not in output
