@@ -22,7 +22,7 @@ module slick_equations
   use slick_neighbours, only: pair_list
   use slick_level_coupling, only: level_coupling, couple_levels
   use slick_pair_loops, only: pair_loop_of, run_pair_loop, shepard_sums
-  use slick_geometry, only: geometry_axisymmetric, section_measure
+  use slick_geometry, only: geometry_planar, geometry_axisymmetric, section_measure
   use slick_hydrostatic_split, only: rest_state
   implicit none
   private
@@ -390,8 +390,14 @@ contains
     type(sph_model), intent(in) :: model
     type(particle_set), intent(in) :: particles
     integer, intent(in) :: a
-    pair_mass_of = particles%mass(a) &
-      / real(section_measure(model%geometry, real(particles%pos(a, 1), dp) - model%axis_x), wp)
+    ! A planar section's measure is 1: its mass as it is, without a call to the geometry
+    ! per particle and step.
+    if (model%geometry == geometry_planar) then
+      pair_mass_of = particles%mass(a)
+    else
+      pair_mass_of = particles%mass(a) / real(section_measure(model%geometry, &
+        real(particles%pos(a, 1), dp) - model%axis_x), wp)
+    end if
   end function pair_mass_of
 
   !> Inside a parallel region: compute once per particle what every pair of it would
