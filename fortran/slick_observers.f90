@@ -29,6 +29,9 @@ module slick_observers
     integer :: moving_particles = 0          !< oil and moving water: the work of a step
     integer :: threads = 1                   !< OpenMP threads of the run
     character(len=32) :: threads_chosen_by = ''  !< slick_threads' threads_for_run
+    integer :: idle_processors = 1           !< processors other work left idle at the start
+    !> When the threads are more than the idle processors, what that costs ('' if not).
+    character(len=message_length) :: threads_warning = ''
     integer :: water_particles = 0
     integer :: steps = 0
     integer :: collisions = 0

@@ -20,7 +20,7 @@ module slick_probes
                              real_field_matrix, set_real_field_matrix
   use slick_model, only: sph_model
   use slick_scene, only: build_model, build_phases, split_water_of
-  use slick_threads, only: automatic_thread_count
+  use slick_threads, only: automatic_thread_count, oversubscription
   use slick_axis, only: split_rings
   use slick_refinement, only: level_map, refine_particles, coarsen_particles, &
                                follow_layer, layer_floor
@@ -252,6 +252,13 @@ contains
     integer(c_int), intent(out) :: threads
     threads = automatic_thread_count(int(processors), int(busy), int(particles))
   end subroutine thread_count
+
+  !> slick_threads' warning for `threads` threads with `idle` processors idle ('' if none).
+  subroutine thread_warning(threads, idle, warning)
+    integer(c_int), intent(in) :: threads, idle
+    character(len=512), intent(out) :: warning
+    warning = oversubscription(int(threads), int(idle))
+  end subroutine thread_warning
 
   !> The circular slick's splitting (slick_axis): oil particles (phase 1) at (x, y) with
   !> masses and densities, the axis at x = axis; those whose meridian area exceeds

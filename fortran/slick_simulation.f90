@@ -82,6 +82,8 @@ contains
       watch%total_steps, ' steps'
     if (watch%echo .and. resume) write (output_unit, '(a,i0)') &
       '  resumed from the checkpoint of step ', state%step
+    if (watch%echo .and. len_trim(record%threads_warning) > 0) write (output_unit, '(a)') &
+      'warning: '//trim(record%threads_warning)
 
     call time_loop(case, state, record, watch, status, message)
     call keep_what_stopped(case, state, record, watch, status, message)
@@ -103,7 +105,8 @@ contains
     state%planes = build_planes(case)
     call build_particles(case, state%phases, state%particles)
     state%levels = build_level_map(case, state%phases)
-    call threads_for_run(state%particles%moving, record%threads, record%threads_chosen_by)
+    call threads_for_run(state%particles%moving, record%threads, record%threads_chosen_by, &
+                         record%idle_processors, record%threads_warning)
     state%integrator = integrator_id(case%time%integrator)
     state%renormalise_every = case%sph%renormalise_every
     state%time_step = case%time%time_step
@@ -434,7 +437,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(43)
+    type(summary_entry) :: entries(45)
     character(len=16) :: wait_policy
     integer :: last, length, found, k
     real(dp), allocatable :: per_level(:)
@@ -506,6 +509,8 @@ contains
     end do
     entries(42)%value = trim(entries(42)%value)//']'
     entries(43) = integer_entry('spreading_phase', record%phases%spreading)
+    entries(44) = integer_entry('idle_processors', record%idle_processors)
+    entries(45) = text_entry('threads_warning', record%threads_warning)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

@@ -9,7 +9,7 @@ module slick_threads
   use slick_kinds, only: i8
   implicit none
   private
-  public :: request_threads, threads_for_run, automatic_thread_count
+  public :: request_threads, threads_for_run, automatic_thread_count, oversubscription
 
   !> A thread needs about a thousand particles of work to pay for its barriers
   !> (docs/benchmarks.md measures it).
@@ -28,13 +28,17 @@ contains
   end subroutine request_threads
 
   !> Set the threads of a run of `particles` moving particles and say who chose them:
-  !> 'caller', 'OMP_NUM_THREADS' or 'idle processors and size'.
-  subroutine threads_for_run(particles, threads, chosen_by)
+  !> 'caller', 'OMP_NUM_THREADS' or 'idle processors and size'; `idle`, the processors
+  !> other work left idle at the start, and `warning`, when the threads given are more
+  !> than those (oversubscription), else ''.
+  subroutine threads_for_run(particles, threads, chosen_by, idle, warning)
     integer, intent(in) :: particles
-    integer, intent(out) :: threads
-    character(len=*), intent(out) :: chosen_by
+    integer, intent(out) :: threads, idle
+    character(len=*), intent(out) :: chosen_by, warning
     integer :: length, found
     threads = 1
+    idle = 1
+    warning = ''
     chosen_by = 'serial build'
     !$ if (.not. environment_read) then
     !$   call get_environment_variable('OMP_NUM_THREADS', length=length, status=found)
@@ -47,12 +51,31 @@ contains
     !$ else if (environment_threads > 0) then
     !$   threads = environment_threads
     !$   chosen_by = 'OMP_NUM_THREADS'
-    !$ else
-    !$   threads = automatic_thread_count(omp_get_num_procs(), busy_processors(), particles)
+    !$ end if
+    !$ idle = max(1, omp_get_num_procs() - busy_processors())
+    !$ if (chosen_by == 'serial build') then
+    !$   threads = automatic_thread_count(omp_get_num_procs(), omp_get_num_procs() - idle, &
+    !$                                    particles)
     !$   chosen_by = 'idle processors and size'
     !$ end if
+    !$ warning = oversubscription(threads, idle)
     !$ call omp_set_num_threads(threads)
   end subroutine threads_for_run
+
+  !> What a run given `threads` threads with `idle` processors idle at its start is told
+  !> ('' when they fit): threads past the idle processors wait at every barrier for a
+  !> core other work holds, and the run goes slower than on the idle ones alone.
+  pure function oversubscription(threads, idle) result(warning)
+    integer, intent(in) :: threads, idle
+    character(len=:), allocatable :: warning
+    character(len=64) :: counts
+    warning = ''
+    if (threads <= idle) return
+    write (counts, '(i0,a,i0)') threads, ' threads on ', idle
+    warning = trim(counts)//' processor(s) idle at the start: the threads past them wait '// &
+              'at every barrier for a core, and the run may go slower than on the idle '// &
+              'ones alone (give threads or OMP_NUM_THREADS <= the idle processors)'
+  end function oversubscription
 
   !> Threads for `particles` particles on `processors` processors of which `busy` run
   !> other work: at least one, at most the idle processors and one per

@@ -7,6 +7,8 @@ import subprocess
 
 import pytest
 
+import pyslick
+
 from conftest import write_case
 
 #: Coarse versions of the kinds of scene: oil alone, oil on still water (fixed partners),
@@ -65,6 +67,27 @@ def test_one_to_four_threads_agree_to_the_bit(executable, tmp_path, scene):
 def test_threads_left_to_the_run_follow_the_idle_processors_and_the_size(
         probes, processors, busy, particles, threads):
     assert probes.thread_count(processors, busy, particles) == threads
+
+
+@pytest.mark.parametrize("threads,idle,said", [(1, 1, False), (2, 2, False), (2, 1, True),
+                                              (4, 1, True)])
+def test_more_threads_than_idle_processors_are_said(probes, threads, idle, said):
+    warning = probes.thread_warning(threads, idle).decode().strip()
+    if said:
+        assert warning.startswith(f"{threads} threads on {idle} processor(s) idle at the "
+                                  "start")
+        assert "OMP_NUM_THREADS <= the idle processors" in warning
+    else:
+        assert warning == ""
+
+
+def test_a_run_says_how_many_processors_were_idle(small_case, tmp_path):
+    # The summary says what the run found; a count of threads within it gives no warning.
+    result = pyslick.run(small_case, quiet=True, threads=1)
+    assert 1 <= result.summary["idle_processors"] <= os.cpu_count()
+    assert result.summary["threads_warning"] == ""
+    many = pyslick.run(small_case, quiet=True, threads=os.cpu_count() + 1, run_name="many")
+    assert many.summary["threads_warning"].startswith(f"{os.cpu_count() + 1} threads on ")
 
 
 def _summary_threads(executable, case, work, env):
