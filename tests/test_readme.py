@@ -56,9 +56,11 @@ def fresh_directory(tmp_path: Path) -> Path:
 
 
 def environment() -> dict[str, str]:
-    # `python` is the environment's interpreter, as after `source .../bin/activate`.
-    return {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}",
-            "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "2")}
+    # `python` is the environment's interpreter, as after `source .../bin/activate`. The
+    # thread count is the runs' own choice (the processors idle at their start) unless
+    # the caller set OMP_NUM_THREADS: two threads forced on a busy machine spin for cores
+    # they do not get.
+    return {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
 
 
 def test_the_readme_has_its_examples():
