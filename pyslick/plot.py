@@ -76,8 +76,8 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
 def plot_profile(results: Sequence[Result], ax=None, path: str | os.PathLike[str] | None = None):
     """The oil's thickness profile h(x) (m against m, from profile.csv) of each result at
     each time it was written, with the extent's threshold: the extent is the width over
-    which h exceeds it. Draws on `ax` (a new figure when None); saves to `path` when
-    given. Returns the axes."""
+    which h exceeds it; of a circular slick h(r) against the radius from its axis. Draws
+    on `ax` (a new figure when None); saves to `path` when given. Returns the axes."""
     import matplotlib
 
     if ax is None and path is not None:
@@ -88,13 +88,16 @@ def plot_profile(results: Sequence[Result], ax=None, path: str | os.PathLike[str
         _, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
     colours = plt.get_cmap("viridis")
     styles = ["-", "--", "-.", ":"]
+    radial = all(_axisymmetric(result) for result in results)
     for k, result in enumerate(results):
         profile = result.profile()
+        # A circular slick's profile is h(r), r = x - column_centre (its axis).
+        origin = result.summary["case_values"]["column_centre"] if radial else 0.0
         times = np.unique(profile["time"])
         for n, time in enumerate(times):
             rows = profile["time"] == time
             label = f"t = {time:.3g} s" + (f", {result.name}" if len(results) > 1 else "")
-            ax.step(profile["x"][rows], profile["thickness"][rows], where="mid",
+            ax.step(profile["x"][rows] - origin, profile["thickness"][rows], where="mid",
                     ls=styles[k % len(styles)], lw=1.2,
                     color=colours(n / max(1, len(times) - 1)), label=label)
     threshold = results[0].summary["case_values"]["extent_threshold"]
@@ -103,7 +106,9 @@ def plot_profile(results: Sequence[Result], ax=None, path: str | os.PathLike[str
                 xycoords=("axes fraction", "data"), xytext=(0, 3),
                 textcoords="offset points", ha="right", fontsize=7, color="0.35")
     ax.set_title("Oil thickness profile")
-    ax.set_xlabel("$x$ (m)")
+    ax.set_xlabel("radius $r$ from the axis (m)" if radial else "$x$ (m)")
+    if radial:
+        ax.set_xlim(left=0.0)
     ax.set_ylabel("oil thickness $h$ (m)")
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=7, ncol=2 if len(ax.lines) > 8 else 1)
@@ -147,3 +152,8 @@ def plot_models(results: dict[str, Result], path: str | os.PathLike[str]):
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=150)
     plt.close(figure)
+
+
+def _axisymmetric(result: Result) -> bool:
+    """Whether the run is a circular slick (&scene geometry = 'axisymmetric')."""
+    return result.summary["case_values"].get("geometry", "planar") == "axisymmetric"

@@ -267,3 +267,17 @@ def test_kernel_sums_against_the_lattice_sum():
     again = circular.kernel_sums(radius, height, area, h, "wendland_c2", np.array([first]))
     own, _ = wendland_c2(np.array([0.0, dx]), h)
     assert again[0] == pytest.approx(lattice + dx**2 * np.sum(own), rel=1e-12)
+
+
+def test_the_profile_of_a_circular_slick_is_drawn_against_the_radius(tmp_path):
+    case = write_case(tmp_path, SMALL.replace("end_time = 2.5", "end_time = 0.05")
+                      .replace("profile_every = 200", "profile_every = 5"), "circular.nml")
+    result = pyslick.run(case, quiet=True, threads=1)
+    axes = result.plot_profile()
+    assert axes.get_xlabel() == "radius $r$ from the axis (m)"
+    profile = result.profile()
+    curve = [line for line in axes.lines if line.get_label().startswith("t =")][0]
+    rows = profile["time"] == profile["time"][0]
+    np.testing.assert_array_equal(curve.get_xdata(), profile["x"][rows] - 0.5)
+    # The first bin holding oil is the axis's: its centre within half a bin of r = 0.
+    assert abs(curve.get_xdata().min()) <= 0.1 + 1e-12
