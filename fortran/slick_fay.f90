@@ -12,6 +12,7 @@ module slick_fay
   public :: law_gravity_inertial, law_gravity_viscous, law_surface_tension, law_count
   public :: fay_coefficient, fay_radius, inertial_viscous_transition
   public :: viscous_tension_transition, cylinder_volume, paper_fay_diameter
+  public :: planar_fay_diameter
 
   integer, parameter :: law_gravity_inertial = 1
   integer, parameter :: law_gravity_viscous = 2
@@ -92,5 +93,15 @@ contains
                                              cylinder_volume(column_width, column_height), &
                                              max(delta, 0.0_dp), g, 0.0_dp, 0.0_dp, 0.0_dp)
   end function paper_fay_diameter
+
+  !> Fay's one-dimensional gravity-inertial law as a diameter at t, 2 k1 (Delta g A t^2)^(1/3)
+  !> with A = column_width column_height, the section's oil (m2 per m): the law of a 2D
+  !> section's slick, in m.
+  pure real(dp) function planar_fay_diameter(t, column_width, column_height, delta, g)
+    real(dp), intent(in) :: t, column_width, column_height, delta, g
+    planar_fay_diameter = 2.0_dp * fay_radius(law_gravity_inertial, .false., t, &
+                                              column_width * column_height, &
+                                              max(delta, 0.0_dp), g, 0.0_dp, 0.0_dp, 0.0_dp)
+  end function planar_fay_diameter
 
 end module slick_fay

@@ -52,7 +52,11 @@ module slick_observers
     type(health_record) :: health            !< extremes the health checks saw
     real(dp) :: time_step = 0.0_dp           !< s, the step the run used
     real(dp) :: stable_time_step = 0.0_dp    !< s, the limit checked before the run
-    real(dp) :: fay_final = 0.0_dp           !< m, Fay's diameter at the final time
+    !> m, Fay's gravity-inertial diameter at the final time by the law the run is compared
+    !> with (fay_law), and by each of the two laws.
+    real(dp) :: fay_final = 0.0_dp
+    character(len=16) :: fay_law = ''        !< 'planar' or 'axisymmetric'
+    real(dp) :: fay_planar = 0.0_dp, fay_axisymmetric = 0.0_dp
     integer :: resumed_from_step = 0         !< the checkpoint's step, 0 for a fresh run
     integer :: interrupted_by = 0            !< the signal that stopped the run, or 0
     character(len=message_length) :: warning = ''

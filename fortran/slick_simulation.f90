@@ -10,7 +10,8 @@ module slick_simulation
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
   use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction, &
                         scene_levels
-  use slick_fay, only: paper_fay_diameter
+  use slick_fay, only: paper_fay_diameter, planar_fay_diameter
+  use slick_geometry, only: geometry_id, geometry_planar
   use slick_particles, only: particle_set
   use slick_scene, only: build_model, build_phases, build_particles, build_planes, &
                          build_level_map
@@ -326,9 +327,24 @@ contains
     call equation_of_state(state%phases, state%particles)
     record%particles = state%particles
     record%series = record%series(1:record%series_rows, :)
-    record%fay_final = paper_fay_diameter(record%series(record%series_rows, 1), &
-                                          case%scene%column_width, case%scene%column_height, &
-                                          reduced_gravity_fraction(case), case%fluid%gravity)
+    associate (t => record%series(record%series_rows, 1), s => case%scene)
+      record%fay_axisymmetric = paper_fay_diameter(t, s%column_width, s%column_height, &
+                                                   reduced_gravity_fraction(case), &
+                                                   case%fluid%gravity)
+      record%fay_planar = planar_fay_diameter(t, s%column_width, s%column_height, &
+                                              reduced_gravity_fraction(case), case%fluid%gravity)
+    end associate
+    ! The law of the scene's geometry: a floating slick's 2D section spreads by the planar
+    ! law, the circular slick by the axisymmetric one; the paper's rigid plane keeps the
+    ! paper's comparison, the axisymmetric law of its cylinder.
+    if (case%scene%water == 'moving' .and. &
+        geometry_id(case%scene%geometry) == geometry_planar) then
+      record%fay_law = 'planar'
+      record%fay_final = record%fay_planar
+    else
+      record%fay_law = 'axisymmetric'
+      record%fay_final = record%fay_axisymmetric
+    end if
   end subroutine close_record
 
   !> series.csv, particles.csv and profile.csv, then case.nml in place of case.nml.part:
@@ -437,7 +453,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(45)
+    type(summary_entry) :: entries(48)
     character(len=16) :: wait_policy
     integer :: last, length, found, k
     real(dp), allocatable :: per_level(:)
@@ -511,6 +527,9 @@ contains
     entries(43) = integer_entry('spreading_phase', record%phases%spreading)
     entries(44) = integer_entry('idle_processors', record%idle_processors)
     entries(45) = text_entry('threads_warning', record%threads_warning)
+    entries(46) = text_entry('fay_law', record%fay_law)
+    entries(47) = real_entry('fay_planar_diameter_m', record%fay_planar)
+    entries(48) = real_entry('fay_axisymmetric_diameter_m', record%fay_axisymmetric)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

@@ -66,7 +66,8 @@ program slick_sph
   write (output_unit, '(a,f10.4,a)') '  end time           ', record%series(last, 1), ' s'
   write (output_unit, '(a,f10.4,a,f0.3,a)') '  diameter (SPH)     ', record%series(last, 2), &
     ' m (', record%series(last, 2) / record%fay_final, ' x Fay)'
-  write (output_unit, '(a,f10.4,a)') '  diameter (Fay)     ', record%fay_final, ' m'
+  write (output_unit, '(a,f10.4,a)') '  diameter (Fay)     ', record%fay_final, ' m ('// &
+    trim(record%fay_law)//' law)'
   write (output_unit, '(a,f10.4,a)') '  extent             ', record%series(last, 5), ' m'
   write (output_unit, '(a,f10.3,a)') '  wall time          ', record%wall_time, ' s'
   write (output_unit, '(a,f10.3,a)') '  time loop          ', record%loop_time, ' s'

@@ -57,7 +57,7 @@ def _print_summary(result) -> None:
     print(f"  steps              {s['steps']} of {_fortran_es(s['time_step_s'])} s")
     print(f"  end time           {s['end_time_s']:10.4f} s")
     print(f"  diameter (SPH)     {s['diameter_m']:10.4f} m ({fay_ratio:.3f} x Fay)")
-    print(f"  diameter (Fay)     {s['fay_diameter_m']:10.4f} m")
+    print(f"  diameter (Fay)     {s['fay_diameter_m']:10.4f} m ({s.get('fay_law', 'axisymmetric')} law)")
     print(f"  extent             {s['extent_m']:10.4f} m")
     print(f"  wall time          {s['wall_time_s']:10.3f} s")
     print(f"  time loop          {s['loop_time_s']:10.3f} s")

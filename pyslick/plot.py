@@ -37,8 +37,10 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
                 f"{ended}")
     reference = results[0]
     t = np.linspace(0.0, reference.time[-1], 200)
+    law = reference.fay_law
     ax.plot(t, reference.fay_diameter(t), "k--",
-            label=f"Fay, Eq. 8: {reference.fay_diameter_final:.3f} m")
+            label=f"Fay, {law} law{', Eq. 8' if law == 'axisymmetric' else ''}: "
+                  f"{reference.fay_diameter_final:.3f} m")
     from . import paper
 
     # The paper's quoted values at its t_f, for comparison (never used as results).

@@ -42,7 +42,7 @@ class Result:
     particles: dict[str, np.ndarray]
     oil_particles: int
     steps: int
-    fay_diameter_final: float  #: m, Fay's gravity-inertial diameter at the final time
+    fay_diameter_final: float  #: m, Fay's gravity-inertial diameter at the final time (fay_law)
     wall_time: float  #: s, of the solver's time loop and output
     status: str = "completed"
     summary: dict[str, Any] = field(default_factory=dict)
@@ -101,19 +101,31 @@ class Result:
         steps = self.steps - int(self.summary.get("resumed_from_step", 0))
         return moving * steps / max(loop, 1e-12)
 
-    def fay_diameter(self, time: np.ndarray | None = None) -> np.ndarray:
-        """Fay's gravity-inertial diameter at `time` (default: the run's times), in m,
-        for this run's oil, water, gravity and column (pyslick.fay)."""
+    @property
+    def fay_law(self) -> str:
+        """The Fay law the run is compared with: 'planar' (a floating slick's 2D section)
+        or 'axisymmetric' (the circular slick, and the paper's rigid plane, as the paper
+        compares it)."""
+        return str(self.summary.get("fay_law", "axisymmetric"))
+
+    def fay_diameter(self, time: np.ndarray | None = None, law: str | None = None) -> np.ndarray:
+        """Fay's gravity-inertial diameter at `time` (default: the run's times), in m, by
+        `law` ('planar': 2 x 1.5 (g' A t^2)^(1/3), A the column's section; 'axisymmetric':
+        Eq. 8 for the cylinder of the column; default the run's fay_law), for this run's
+        oil, water, gravity and column (pyslick.fay)."""
         from . import fay
 
+        law = law or self.fay_law
+        if law not in ("planar", "axisymmetric"):
+            raise ValueError(f"fay_diameter: law must be 'planar' or 'axisymmetric', not {law!r}")
         case = self.summary.get("case_values", {})
+        axisymmetric = law == "axisymmetric"
+        amount = (fay.cylinder_volume(case["column_width"], case["column_height"]) if axisymmetric
+                  else case["column_width"] * case["column_height"])
         return fay.gravity_inertial_diameter(
-            self.time if time is None else np.asarray(time),
-            volume=fay.cylinder_volume(case["column_width"], case["column_height"]),
-            oil_density=case["oil_density"],
-            water_density=case["water_density"],
-            gravity=case["gravity"],
-        )
+            self.time if time is None else np.asarray(time), volume=amount,
+            oil_density=case["oil_density"], water_density=case["water_density"],
+            gravity=case["gravity"], axisymmetric=axisymmetric)
 
     def __repr__(self) -> str:
         return (f"Result(name={self.name!r}, status={self.status!r}, "

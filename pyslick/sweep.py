@@ -248,7 +248,8 @@ def write_model_comparison(full: SweepResult, reduced: SweepResult, floating: Re
                      "floating_extent_m": floating.extent_final,
                      "circular_m": circular.diameter_final,
                      "circular_extent_m": circular.extent_final,
-                     "fay_planar_m": planar, "fay_axisymmetric_m": floating.fay_diameter_final,
+                     "fay_planar_m": planar,
+                     "fay_axisymmetric_m": float(floating.fay_diameter(t_f, "axisymmetric")),
                      "paper_D_SPH_m": quoted[0], "paper_D_Fay_m": quoted[1]})
     headers = {"CR": "CR", "full_m": "rigid plane, full g (m)",
                "reduced_m": "rigid plane, reduced g (m)", "floating_m": "floating: D (m)",

@@ -227,3 +227,17 @@ def test_every_shipped_case_steps(path, tmp_path):
     assert set(np.unique(result.particles["phase"])) <= set(range(1, len(result.phases) + 1))
     with pytest.raises(ValueError, match="no phase 'gas'; the run has oil"):
         result.phase_number("gas")
+    # Fay's law of the scene, by hand: a floating slick's section spreads by the planar
+    # law, D = 2 x 1.5 (g' A t^2)^(1/3); the circular slick and the paper's rigid plane
+    # are compared with the axisymmetric Eq. 8, D = 2 x 1.14 (g' V t^2)^(1/4).
+    values, t = result.summary["case_values"], summary["end_time_s"]
+    reduced = values["gravity"] * (1 - values["oil_density"] / values["water_density"])
+    area = values["column_width"] * values["column_height"]
+    planar = 2 * 1.5 * (reduced * area * t**2) ** (1 / 3)
+    axisymmetric = 2 * 1.14 * (reduced * np.pi / 4 * values["column_width"] * area * t**2) ** 0.25
+    assert summary["fay_planar_diameter_m"] == pytest.approx(planar, rel=1e-12)
+    assert summary["fay_axisymmetric_diameter_m"] == pytest.approx(axisymmetric, rel=1e-12)
+    floating = values["water"] == "moving" and values["geometry"] == "planar"
+    assert summary["fay_law"] == ("planar" if floating else "axisymmetric")
+    assert summary["fay_diameter_m"] == pytest.approx(planar if floating else axisymmetric,
+                                                      rel=1e-12)

@@ -350,3 +350,23 @@ def test_a_stage_of_a_quiet_command_says_when_it_starts_and_ends(capsys):
     assert lines[0] == "pyslick: the floating slick to t_f: started"
     assert lines[1] == "work"
     assert re.fullmatch(r"pyslick: the floating slick to t_f: done in \d+ s", lines[2])
+
+
+def test_the_executable_and_python_end_with_the_same_lines(executable, small_case, tmp_path):
+    """slick_sph and `python -m pyslick run` print the same end-of-run lines from the same
+    numbers, the Fay law named; only the times, the speed and the paths differ."""
+    def end_lines(command):
+        completed = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True)
+        assert completed.returncode == 0, completed.stderr
+        lines = completed.stdout.splitlines()
+        start = next(k for k, line in enumerate(lines) if "finished" in line)
+        timed = ("wall time", "time loop", "particle-steps/s", "results in")
+        return [line for line in lines[start + 1:] if not line.strip().startswith(timed)]
+
+    solver = end_lines([str(executable), str(small_case)])
+    python = end_lines([sys.executable, "-m", "pyslick", "run", str(small_case), "--quiet",
+                        "--overwrite"])
+    assert solver == python
+    assert any(line.strip().startswith("diameter (Fay)") and line.endswith("(axisymmetric law)")
+               for line in solver)
+
