@@ -492,9 +492,16 @@ contains
     entries(23) = text_entry('warning', record%warning)
     entries(24) = text_entry('solver', 'slick_sph')
     entries(25) = real_entry('max_density_deviation', record%health%max_density_deviation)
+    ! The pair checks run every check_every steps: a run shorter than that has not
+    ! measured them (null, not the sentinels).
     entries(26) = real_entry('min_pair_distance_m', record%health%min_pair_distance)
     entries(27) = real_entry('min_mean_neighbours', record%health%min_mean_neighbours)
     entries(28) = real_entry('max_mean_neighbours', record%health%max_mean_neighbours)
+    if (record%health%min_mean_neighbours == huge(1.0_dp)) then
+      entries(26)%value = 'null'
+      entries(27)%value = 'null'
+      entries(28)%value = 'null'
+    end if
     entries(29) = integer_entry('resumed_from_step', record%resumed_from_step)
     entries(30) = text_entry('precision', precision_name)
     entries(31) = integer_entry('moving_particles', record%moving_particles)

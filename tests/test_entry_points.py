@@ -370,3 +370,15 @@ def test_the_executable_and_python_end_with_the_same_lines(executable, small_cas
     assert any(line.strip().startswith("diameter (Fay)") and line.endswith("(axisymmetric law)")
                for line in solver)
 
+
+
+def test_a_run_shorter_than_its_pair_checks_reports_them_unmeasured(small_case, tmp_path):
+    # The pair checks run every check_every (10) steps: 5 steps measure none of them.
+    short = pyslick.run(small_case, quiet=True, end_time=2.5e-3)
+    assert short.steps == 5
+    assert short.summary["min_mean_neighbours"] is None
+    assert short.summary["min_pair_distance_m"] is None
+    assert short.summary["max_mean_neighbours"] is None
+    full = pyslick.run(small_case, quiet=True)
+    assert 4 < full.summary["min_mean_neighbours"] <= full.summary["max_mean_neighbours"] < 200
+    assert 0 < full.summary["min_pair_distance_m"] < 0.1
