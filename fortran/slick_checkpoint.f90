@@ -26,7 +26,7 @@ module slick_checkpoint
   public :: write_checkpoint, read_checkpoint, case_fingerprint, checkpoint_file
 
   character(len=*), parameter :: checkpoint_file = 'checkpoint.bin'
-  character(len=*), parameter :: magic = 'pyslick checkpoint v4'
+  character(len=*), parameter :: magic = 'pyslick checkpoint v5'
   integer, parameter :: precision_length = 8
 
 contains
@@ -66,13 +66,15 @@ contains
 
   end function case_fingerprint
 
-  !> Write the state after state%step steps, with the series rows so far.
-  subroutine write_checkpoint(path, fingerprint, state, series, profile, health, status, &
-                              message)
+  !> Write the state after state%step steps, with the series rows so far and the run's
+  !> wall time so far (s, every session of it).
+  subroutine write_checkpoint(path, fingerprint, state, series, profile, health, wall_time, &
+                              status, message)
     character(len=*), intent(in) :: path, fingerprint
     type(solver_state), intent(in) :: state
     real(dp), intent(in) :: series(:, :), profile(:, :)
     type(health_record), intent(in) :: health
+    real(dp), intent(in) :: wall_time
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
     integer :: unit, ios, kind
@@ -98,7 +100,7 @@ contains
           end associate
         end do
         if (ios == 0) write (unit, iostat=ios, iomsg=io_message) series, size(profile, 1), &
-          profile, health
+          profile, health, wall_time
       end associate
     end if
     call finish(path, unit, ios, io_message, status, message)
@@ -106,9 +108,10 @@ contains
 
   !> Restore `state` (built for the same case), the series and the profiles from a
   !> checkpoint taken at most `last_step` steps in. `rows` is how many series rows it
-  !> held; `series` must have room for them. `profile` gets its profile_rows rows.
+  !> held; `series` must have room for them. `profile` gets its profile_rows rows,
+  !> `wall_time` the run's wall time up to the checkpoint (s).
   subroutine read_checkpoint(path, fingerprint, last_step, state, series, rows, profile, &
-                             profile_rows, health, status, message)
+                             profile_rows, health, wall_time, status, message)
     character(len=*), intent(in) :: path, fingerprint
     integer, intent(in) :: last_step
     type(solver_state), intent(inout) :: state
@@ -117,6 +120,7 @@ contains
     real(dp), allocatable, intent(inout) :: profile(:, :)
     integer, intent(out) :: profile_rows
     type(health_record), intent(out) :: health
+    real(dp), intent(out) :: wall_time
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
     integer :: unit, ios, length, count, moving, columns, kind, m, bands
@@ -129,6 +133,7 @@ contains
     integer, allocatable :: i(:), j(:), band_pair_start(:)
 
     status = status_ok
+    wall_time = 0.0_dp
     message = ''
     rows = 0
     profile_rows = 0
@@ -202,7 +207,7 @@ contains
         columns = size(profile, 2)
         deallocate (profile)
         allocate (profile(profile_rows, columns))
-        read (unit, iostat=ios, iomsg=io_message) profile, health
+        read (unit, iostat=ios, iomsg=io_message) profile, health, wall_time
       end if
     end associate
     close (unit)

@@ -47,7 +47,8 @@ module slick_observers
     integer :: profile_rows = 0
     type(particle_set) :: particles          !< the state at the end of the run
     type(phase_table) :: phases              !< the run's phases (particles.csv's phase: a row)
-    real(dp) :: wall_time = 0.0_dp           !< s, set-up, time loop and output
+    real(dp) :: wall_time = 0.0_dp           !< s, set-up, time loop and output, every session
+    real(dp) :: earlier_wall_time = 0.0_dp   !< s, the sessions before a resume
     real(dp) :: loop_time = 0.0_dp           !< s, the time loop alone
     type(health_record) :: health            !< extremes the health checks saw
     real(dp) :: time_step = 0.0_dp           !< s, the step the run used
@@ -290,13 +291,16 @@ contains
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
     integer :: kept
+    integer(i8) :: now
     kept = record%series_rows
     if (mod(state%step, case%output%series_every) /= 0 .and. &
         record%series(kept, 1) == state%step * state%time_step) kept = kept - 1
+    call system_clock(now)
     call write_checkpoint(trim(record%directory)//'/'//checkpoint_file, watch%fingerprint, &
                           state, record%series(1:kept, :), &
-                          record%profile(1:record%profile_rows, :), record%health, status, &
-                          message)
+                          record%profile(1:record%profile_rows, :), record%health, &
+                          record%earlier_wall_time + seconds_since(watch, watch%clock_start, &
+                                                                   now), status, message)
   end subroutine take_checkpoint
 
   subroutine progress_line(watch, state, record)
@@ -306,7 +310,7 @@ contains
     real(dp) :: elapsed, remaining
     integer(i8) :: clock_now
     call system_clock(clock_now)
-    elapsed = seconds_since(watch, watch%clock_start, clock_now)
+    elapsed = record%earlier_wall_time + seconds_since(watch, watch%clock_start, clock_now)
     ! From the pace of the last tenth of the run, not of the whole: on a shared machine
     ! the pace changes.
     remaining = seconds_since(watch, watch%progress_clock, clock_now) &

@@ -71,7 +71,8 @@ contains
     if (resume) then
       call read_checkpoint(trim(record%directory)//'/'//checkpoint_file, watch%fingerprint, &
                            watch%total_steps, state, record%series, record%series_rows, &
-                           record%profile, record%profile_rows, record%health, status, message)
+                           record%profile, record%profile_rows, record%health, &
+                           record%earlier_wall_time, status, message)
       if (status /= status_ok) then
         call remove_file(trim(record%directory)//'/case.nml'//partial_suffix)
         return
@@ -386,7 +387,8 @@ contains
     character(len=*), intent(out) :: message
     integer(i8) :: clock_now
     call system_clock(clock_now)
-    record%wall_time = seconds_since(watch, watch%clock_start, clock_now)
+    record%wall_time = record%earlier_wall_time + seconds_since(watch, watch%clock_start, &
+                                                                clock_now)
     call write_summary(trim(record%directory)//'/summary.json', summary_of(case, record), &
                        status, message)
     if (status == status_ok .and. record%stopped_by /= status_ok) then

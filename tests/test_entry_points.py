@@ -382,3 +382,20 @@ def test_a_run_shorter_than_its_pair_checks_reports_them_unmeasured(small_case, 
     full = pyslick.run(small_case, quiet=True)
     assert 4 < full.summary["min_mean_neighbours"] <= full.summary["max_mean_neighbours"] < 200
     assert 0 < full.summary["min_pair_distance_m"] < 0.1
+
+
+def test_a_resumed_run_counts_the_wall_time_of_every_session(small_case, tmp_path):
+    # 400 particles for 200 steps, then 10 more: the first session's loop is most of the
+    # run's time, which a wall time of the second session alone would leave out.
+    text = small_case.read_text().replace("&output", "&output\n  checkpoint_every = 50") \
+        .replace("particle_spacing = 0.1", "particle_spacing = 0.05")
+    case = write_case(tmp_path, text, "small.nml")
+    first = pyslick.run(case, quiet=True)
+    assert first.steps == 200
+    # Longer, in the case file itself (the run directory stays), from the checkpoint of
+    # step 200: the wall time is of both sessions, the loop time of the second alone.
+    case.write_text(text.replace("end_time = 0.1", "end_time = 0.105"))
+    resumed = pyslick.run(case, quiet=True, resume=True)
+    assert resumed.summary["resumed_from_step"] == 200 and resumed.steps == 210
+    assert resumed.summary["wall_time_s"] >= (first.summary["loop_time_s"]
+                                              + resumed.summary["loop_time_s"])
