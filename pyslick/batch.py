@@ -3,7 +3,7 @@ when its effective case and the solver's build are the same (is_run_of), a finis
 when it also completed (is_finished); run_one runs a case in a worker process (going on
 from a checkpoint it left); execute runs a batch on local processes or on the workers of
 a Dask cluster, sharing the cores. The CR sweep (pyslick.sweep), the studies
-(pyslick.study) and calibrate use it.
+(pyslick.validation, pyslick.circular) and calibrate use it.
 
 Workers are processes: the Fortran core keeps per-process state, so one run per process
 at a time.
@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from .case import Case, effective_case, result_free_variables, solver_digest
+from .result import Result, load_result
 
 
 def is_finished(case: Case, directory: Path) -> bool:
@@ -86,6 +87,17 @@ def run_one(groups: dict, name: str, source: str | None, threads: int | None) ->
     # The caller has found the stored run is not the one wanted (another case or build),
     # or not finished and without a checkpoint to go on from: it is replaced.
     return str(run(case, quiet=True, threads=threads, overwrite=True).directory)
+
+
+def finished_result(case: Case, threads: int | None = None) -> Result:
+    """The completed run of `case` in its run directory: the stored one when it is of
+    this case and build, else run here (going on from a checkpoint it left)."""
+    output = case.groups["output"]
+    directory = Path(output["output_root"]) / output["run_name"]
+    if not is_finished(case, directory):
+        run_one(dict(case.groups), case.name, str(case.source) if case.source else None,
+                threads)
+    return load_result(directory)
 
 
 def execute(pending: list[tuple[float, Case]], workers: int | None,

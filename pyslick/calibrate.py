@@ -10,11 +10,11 @@ from typing import Any
 
 from scipy.optimize import brentq
 
+from .batch import finished_result
 from .case import Case
 from .errors import STATUS_NO_BRACKET, PyslickError
-from .result import Result, load_result
-from .batch import is_finished, run_one
-from .sweep import run_name, variant
+from .result import Result
+from .sweep import variant
 
 
 class CalibrationError(PyslickError, ValueError):
@@ -69,11 +69,7 @@ def calibrate(case: Case | str | os.PathLike[str], *, target: float | None = Non
             return runs[restitution]
         if len(runs) >= max_runs:
             raise PyslickError(f"calibration did not converge in {max_runs} runs", 8)
-        one = variant(case, restitution, directory)
-        folder = directory / run_name(restitution)
-        if not is_finished(one, folder):
-            run_one(dict(one.groups), one.name, str(one.source) if one.source else None, None)
-        result: Result = load_result(folder)
+        result: Result = finished_result(variant(case, restitution, directory))
         if not fay_target:
             fay_target.append(result.fay_diameter_final)
         runs[restitution] = result.diameter_final

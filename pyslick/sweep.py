@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from . import paper
-from .batch import (dask_submitter, execute, is_finished, probe_scheduler, progress_bar,
-                    run_one)
+from .batch import (dask_submitter, execute, finished_result, is_finished, probe_scheduler,
+                    progress_bar)
 from .case import Case
 from .result import Result, load_result
 
@@ -218,10 +218,7 @@ def slick_run(name: str, output_root: str | os.PathLike[str] = "runs",
                              base.get("water_density", 1000.0))
     one = base.replace(run_name=name, output_root=str(Path(output_root) / f"paper-{name}"),
                        end_time=round(t_f, 4), progress=False)
-    directory = Path(output_root) / f"paper-{name}" / name
-    if not is_finished(one, directory):
-        run_one(dict(one.groups), one.name, str(source), threads)
-    return load_result(directory)
+    return finished_result(one, threads)
 
 
 def write_model_comparison(full: SweepResult, reduced: SweepResult, floating: Result,

@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import (FIT_WINDOW, Spill, fay_axisymmetric, fay_planar, fit, fronts, observed_order,
-                       planar_k1, plot_profile_against, richardson, shallow_water_of,
-                       shallow_water_table, similarity_shape, spacing_for, spill_of,
-                       time_against_error, value_at)
+from .analysis import (FIT_WINDOW, Fit, Front, Spill, fay_axisymmetric, fay_planar, fit,
+                       fronts, observed_order, planar_k1, plot_profile_against, richardson,
+                       shallow_water_of, shallow_water_table, similarity_shape, spacing_for,
+                       spill_of, time_against_error, value_at)
 from .result import Result, load_result
 from .study import Run, Study, case_of
 
@@ -106,19 +106,20 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:
     """The floating slick's section of docs/validation.md, its figures into `figures`."""
     main = results["floating"]
     spill = spill_of(main)
+    main_fit = fit(main)
     froudes = {"shallow water, Fr = 1": 1.0}
     front = fronts(main)
     if front:
         mean = float(np.mean([f.froude for f in front]))
         froudes[f"shallow water, Fr = {mean:.3f} (the floating run's front)"] = mean
-    return (_spreading(results, spill) + _shallow_water(results, spill, froudes, figures)
-            + _front(main, spill, front, figures) + _late(results) + _convergence(results)
-            + _others(results) + _conservation(results))
+    return (_spreading(results, spill, main_fit)
+            + _shallow_water(results, spill, froudes, figures)
+            + _front(main, spill, main_fit, front, figures) + _late(results)
+            + _convergence(results) + _others(results) + _conservation(results))
 
 
-def _spreading(results: dict[str, Result], spill: Spill) -> list[str]:
+def _spreading(results: dict[str, Result], spill: Spill, main_fit: Fit) -> list[str]:
     """The section's opening and D and the extent against Fay's laws."""
-    main_fit = fit(results["floating"])
     lines = [
         "# The floating slick against physics",
         "",
@@ -184,10 +185,10 @@ def _shallow_water(results: dict[str, Result], spill: Spill, froudes: dict[str, 
         + shallow_water_table(resolution, froudes) + [""]
 
 
-def _front(main: Result, spill: Spill, front: list, figures: Path) -> list[str]:
+def _front(main: Result, spill: Spill, main_fit: Fit, front: list[Front],
+           figures: Path) -> list[str]:
     """The run's front against the similarity solution at its Froude number, and the
     profile's figure."""
-    main_fit = fit(main)
     lines = ["## The front", "",
             "The similarity solution of a planar slick spreading as a layer on deep water "
             "(shallow water equations, u = 2x/(3t), h quadratic in x) has l = k1 (g' A "
