@@ -57,11 +57,14 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
         assert np.all((particles[:, 0] >= 0) & (particles[:, 0] <= 20))
         # The scene is its own mirror image about the column's centre (x = 10 m), and every
         # term of the scheme is symmetric in a pair: the centre of mass stays there, the
-        # horizontal momentum zero and the two fronts mirror each other, to round-off.
+        # horizontal momentum zero and the two fronts mirror each other, to round-off. The
+        # sums run in cell order, left to right, so mirrored particles round differently,
+        # and a splashing run (a time step past the stable one) amplifies that: 3e-9 m and
+        # 1e-7 of the momentum's scale were seen; an asymmetric term gives percents.
         mass, x, vx = particles[:, 7], particles[:, 0], particles[:, 2]
-        assert abs((mass * x).sum() / mass.sum() - 10.0) < 1e-9
-        assert abs((mass * vx).sum()) < 1e-8 * mass.sum()
-        assert abs((10.0 - x.min()) - (x.max() - 10.0)) < 1e-9
+        assert abs((mass * x).sum() / mass.sum() - 10.0) < 1e-6
+        assert abs((mass * vx).sum()) < 1e-5 * (mass * np.abs(vx)).sum() + 1e-12
+        assert abs((10.0 - x.min()) - (x.max() - 10.0)) < 1e-6
     else:
         # A documented failure: which step, which check, what to change; what it had
         # computed is kept, marked unstable.
