@@ -21,7 +21,12 @@ module slick_equations
   use slick_particles, only: particle_set
   use slick_neighbours, only: pair_list
   use slick_level_coupling, only: level_coupling, couple_levels
-  use slick_pair_loops, only: pair_loop_of, run_pair_loop, shepard_sums
+  use slick_pair_loops, only: pair_loop_of, run_pair_loop, shepard_sums, pair_field_count, &
+                              pair_sum_count, field_mass, field_density, field_sound_speed, &
+                              field_pressure, field_pressure_over_rho2, field_rest_pressure, &
+                              field_volume, field_kinematic_viscosity, field_viscosity, &
+                              field_abscissa, field_velocity, sum_drho, sum_pressure, &
+                              sum_force, sum_moment
   use slick_geometry, only: geometry_planar, geometry_axisymmetric, section_measure
   use slick_hydrostatic_split, only: rest_state
   implicit none
@@ -39,16 +44,19 @@ module slick_equations
     real(hp), allocatable :: density(:)              !< kg/m3/s
     real(hp), allocatable :: acceleration(:, :)      !< m/s2
     real(hp), allocatable :: smoothing_length(:)     !< m/s
-    ! The pressure part of the acceleration, the viscous part, and the kernel-gradient
-    ! first moments that the CSPM correction divides the pressure part by.
-    real(hp), allocatable :: pressure_force(:, :), force(:, :), moment(:, :)
-    ! Per-particle values every pair of the particle uses, for all particles (fixed too).
-    real(wp), allocatable :: volume(:), pressure_over_rho2(:), kinematic_viscosity(:)
-    real(wp), allocatable :: viscosity(:)
-    !> The hydrostatic split (rest_state), per particle: the water's pressure at rest,
-    !> which the pressure sums leave out, Pa, and the weight it balances, N/m3; zero
-    !> without the split.
-    real(wp), allocatable :: rest_pressure(:), rest_weight(:)
+    !> The pair sums of the moving particles (slick_pair_loops' PAIR_SUMS: Eq. 1's rate,
+    !> the pressure part of the acceleration, the viscous part, and the kernel-gradient
+    !> first moments that the CSPM correction divides the pressure part by), one column
+    !> per particle.
+    real(hp), allocatable :: sums(:, :)
+    !> What every pair of a particle reads of it (slick_pair_loops' PAIR_FIELDS), one
+    !> column per particle, for all particles (fixed too).
+    real(wp), allocatable :: fields(:, :)
+    real(wp), allocatable :: volume(:)     !< m / rho, as the pair sums weigh it
+    !> The hydrostatic split (rest_state), per particle: the weight that the water's
+    !> pressure at rest (left out of the pressure sums) balances, N/m3; zero without
+    !> the split.
+    real(wp), allocatable :: rest_weight(:)
     !> Each particle's mass over its geometry's measure (slick_geometry), the mass the
     !> pair sums weigh it with: its mass in a planar section; in the circular slick its
     !> ring's mass per unit length, m / (2 pi r), that of its cell of the meridian plane.
@@ -76,12 +84,9 @@ contains
     end do
     n = particles%moving
     allocate (rates%density(n), rates%acceleration(n, dims), rates%smoothing_length(n), &
-              rates%pressure_force(n, dims), rates%force(n, dims), rates%moment(n, dims))
+              rates%sums(pair_sum_count, n))
     n = particles%count
-    allocate (rates%volume(n), rates%pressure_over_rho2(n), rates%kinematic_viscosity(n), &
-              rates%viscosity(n))
-    allocate (rates%rest_pressure(n), rates%rest_weight(n))
-    rates%rest_pressure = 0.0_wp
+    allocate (rates%fields(pair_field_count, n), rates%volume(n), rates%rest_weight(n))
     rates%rest_weight = 0.0_wp
     allocate (rates%pair_mass(n))
     rates%fixed_ready = .false.
@@ -310,20 +315,25 @@ contains
       end if
     end do
 
-    if (model%levels > 1) call couple_levels(rates%coupling, pairs, particles%level, n, &
-                                             rates%volume, particles%density, &
-                                             rates%pressure_over_rho2, &
-                                             model%uncoupled_surface, &
-                                             particles%smoothing_length, rates%pressure_force)
+    if (model%levels > 1) &
+      call couple_levels(rates%coupling, pairs, particles%level, n, rates%volume, &
+                         particles%density, rates%fields(field_pressure_over_rho2, :), &
+                         model%uncoupled_surface, particles%smoothing_length, &
+                         rates%sums(sum_pressure:sum_pressure + dims - 1, :))
 
     !$omp do schedule(static)
     do a = 1, n
-      if (model%cspm_gradient) then
-        rates%acceleration(a, :) = rates%force(a, :) + rates%pressure_force(a, :) &
-                                   / max(rates%moment(a, :), real(model%moment_floor, hp))
-      else
-        rates%acceleration(a, :) = rates%force(a, :) + rates%pressure_force(a, :)
-      end if
+      associate (pressure => rates%sums(sum_pressure:sum_pressure + dims - 1, a), &
+                 force => rates%sums(sum_force:sum_force + dims - 1, a), &
+                 moment => rates%sums(sum_moment:sum_moment + dims - 1, a))
+        if (model%cspm_gradient) then
+          rates%acceleration(a, :) = force + pressure &
+                                     / max(moment, real(model%moment_floor, hp))
+        else
+          rates%acceleration(a, :) = force + pressure
+        end if
+      end associate
+      rates%density(a) = rates%sums(sum_drho, a)
       rates%acceleration(a, dims) = rates%acceleration(a, dims) - gravity
       if (model%split%depth > 0.0_dp) rates%acceleration(a, dims) = &
         rates%acceleration(a, dims) + rates%rest_weight(a) / particles%density(a)
@@ -344,22 +354,9 @@ contains
 
     subroutine loop_over(kind, first_group, last_group)
       integer, intent(in) :: kind, first_group, last_group
-      call loop_with(kind, first_group, last_group, rates%pair_mass)
+      call run_pair_loop(rates%loop(kind), model, first_group, last_group, &
+                         pairs%block(kind), rates%fields, rates%sums)
     end subroutine loop_over
-
-    subroutine loop_with(kind, first_group, last_group, mass)
-      integer, intent(in) :: kind, first_group, last_group
-      real(wp), intent(in) :: mass(:)
-      associate (b => pairs%block(kind))
-        call run_pair_loop(rates%loop(kind), model, first_group, last_group, b%group_start, &
-                           b%i, b%j, b%sep, b%h, b%gradient, mass, &
-                           particles%density, particles%sound_speed, particles%vel, &
-                           particles%pressure, rates%pressure_over_rho2, &
-                           rates%rest_pressure, rates%volume, &
-                           rates%kinematic_viscosity, rates%viscosity, particles%pos(:, 1), &
-                           rates%density, rates%pressure_force, rates%force, rates%moment)
-      end associate
-    end subroutine loop_with
 
   end subroutine compute_rates
 
@@ -415,12 +412,7 @@ contains
     !$omp do schedule(static)
     do a = 1, n
       call per_particle(a, particles%phase(a))
-      if (a <= particles%moving) then
-        rates%density(a) = 0.0_hp
-        rates%pressure_force(a, :) = 0.0_hp
-        rates%force(a, :) = 0.0_hp
-        rates%moment(a, :) = 0.0_hp
-      end if
+      if (a <= particles%moving) rates%sums(:, a) = 0.0_hp
     end do
     !$omp end do
     ! The circular slick's axis images change with the particles they mirror, and take
@@ -442,14 +434,27 @@ contains
     !> Particle a's values, with the viscosity of phase `phase`.
     subroutine per_particle(a, phase)
       integer, intent(in) :: a, phase
+      real(wp) :: rest_pressure, viscosity
       rates%pair_mass(a) = pair_mass_of(model, particles, a)
       rates%volume(a) = rates%pair_mass(a) / particles%density(a)
+      rest_pressure = 0.0_wp
       if (model%split%depth > 0.0_dp) call rest_state(model%split, &
-        real(particles%pos(a, dims), dp), rates%rest_pressure(a), rates%rest_weight(a))
-      rates%pressure_over_rho2(a) = (particles%pressure(a) - rates%rest_pressure(a)) &
-                                    / particles%density(a)**2
-      rates%viscosity(a) = real(phases%viscosity(phase), wp)
-      rates%kinematic_viscosity(a) = rates%viscosity(a) / particles%density(a)
+        real(particles%pos(a, dims), dp), rest_pressure, rates%rest_weight(a))
+      viscosity = real(phases%viscosity(phase), wp)
+      associate (f => rates%fields(:, a))
+        f(field_mass) = rates%pair_mass(a)
+        f(field_density) = particles%density(a)
+        f(field_sound_speed) = particles%sound_speed(a)
+        f(field_pressure) = particles%pressure(a)
+        f(field_pressure_over_rho2) = (particles%pressure(a) - rest_pressure) &
+                                      / particles%density(a)**2
+        f(field_rest_pressure) = rest_pressure
+        f(field_volume) = rates%volume(a)
+        f(field_kinematic_viscosity) = viscosity / particles%density(a)
+        f(field_viscosity) = viscosity
+        f(field_abscissa) = real(particles%pos(a, 1), wp)
+        f(field_velocity:field_velocity + dims - 1) = particles%vel(a, :)
+      end associate
     end subroutine per_particle
 
   end subroutine start_rates

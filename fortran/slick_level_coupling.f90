@@ -50,7 +50,8 @@ module slick_level_coupling
 
 contains
 
-  !> Add to the pressure part of the acceleration (pressure_force) of every particle
+  !> Add to the pressure part of the acceleration (pressure_force, one column per
+  !> particle) of every particle
   !> that has a partner of another level 2 P_ref,a/rho_a E_a; find those particles
   !> first when the pairs are new. P_ref,a is the Shepard mean of P - P_s over a's moving
   !> partners: the smooth part of the pressure around a, whose response the sum loses,
@@ -89,7 +90,7 @@ contains
         end associate
       end do
       if (uncoupled_surface .and. norm2(zeroth) * smoothing_length(a) > surface_moment) cycle
-      if (mean(2) > 0.0_hp) pressure_force(a, :) = pressure_force(a, :) &
+      if (mean(2) > 0.0_hp) pressure_force(:, a) = pressure_force(:, a) &
         + 2.0_hp * mean(1) / (mean(2) * density(a)) * zeroth
     end do
     !$omp end do
