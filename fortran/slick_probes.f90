@@ -2,7 +2,9 @@
 !> a time (kernels, neighbour search, collisions, the SPH rates) on arrays given from
 !> Python, so that tests can hold them against brute force and analytic values, and the
 !> validation's measures can use the solver's own kernel. Arrays cross in double
-!> precision and are converted to the build's kinds here.
+!> precision and are converted to the build's kinds here. They cross planar sections
+!> (dims = 2): an array with a column per dimension is declared with 2 columns, since
+!> f2py sizes its arrays from this module alone and does not see dims.
 module slick_probes
   use, intrinsic :: iso_c_binding, only: c_double, c_int
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
@@ -106,28 +108,24 @@ contains
 
   end subroutine neighbour_pairs
 
-  !> Eqs. 7-8 for particles against planes through (px, py) with normals (nx, ny).
-  subroutine collide(n, x, y, vx, vy, planes, px, py, nx, ny, restitution, radius, collisions)
-    integer(c_int), intent(in) :: n, planes
-    real(c_double), intent(inout) :: x(n), y(n), vx(n), vy(n)
-    real(c_double), intent(in) :: px(planes), py(planes), nx(planes), ny(planes)
+  !> Eqs. 7-8 for particles (their fields as the columns of `values`, the layout of
+  !> real_field_matrix: field_column names them) against planes through `points` with
+  !> normals `normals`; the positions and velocities are returned after it.
+  subroutine collide(n, columns, values, planes, points, normals, restitution, radius, &
+                     collisions)
+    integer(c_int), intent(in) :: n, columns, planes
+    real(c_double), intent(inout) :: values(n, columns)
+    real(c_double), intent(in) :: points(planes, 2), normals(planes, 2)
     real(c_double), intent(in) :: restitution, radius
     integer(c_int), intent(out) :: collisions
+    type(particle_set) :: particles
     type(plane_set) :: set
     integer :: impacts
-    real(hp) :: pos(n, dims)
-    real(wp) :: vel(n, dims)
-    set = make_planes(reshape([px, py], [int(planes), dims]), &
-                      reshape([nx, ny], [int(planes), dims]))
-    pos(:, 1) = real(x, hp)
-    pos(:, 2) = real(y, hp)
-    vel(:, 1) = real(vx, wp)
-    vel(:, 2) = real(vy, wp)
-    call collide_with_planes(set, restitution, radius, pos, vel, impacts)
-    x = pos(:, 1)
-    y = pos(:, 2)
-    vx = vel(:, 1)
-    vy = vel(:, 2)
+    call allocate_particles(particles, [int(n)], 1)
+    call set_real_field_matrix(particles, values)
+    set = make_planes(points, normals)
+    call collide_with_planes(set, restitution, radius, particles%pos, particles%vel, impacts)
+    call real_field_matrix(particles, values)
     collisions = impacts
   end subroutine collide
 
@@ -138,20 +136,22 @@ contains
   !> case's phase table (1 the oil; 2 its water, still or moving; 3 the tank's walls with
   !> moving water; 4 the axis's image slots), in blocks of increasing phase. With
   !> renormalise /= 0 the density is first replaced by Eq. 4 (and returned so).
-  subroutine sph_rates(path, n, phase, renormalise, x, y, vx, vy, mass, density, &
-                       smoothing_length, pressure, drho, ax, ay, dh, status, message)
+  !> The particles' fields are the columns of `values` (real_field_matrix's layout), their
+  !> pressure and density returned there; `rates` holds d rho/dt, the acceleration's dims
+  !> components and dh/dt (zero for fixed particles).
+  subroutine sph_rates(path, n, columns, phase, renormalise, values, rates, status, message)
     character(len=*), intent(in) :: path
-    integer(c_int), intent(in) :: n, phase(n), renormalise
-    real(c_double), intent(in) :: x(n), y(n), vx(n), vy(n), mass(n), smoothing_length(n)
-    real(c_double), intent(inout) :: density(n)
-    real(c_double), intent(out) :: pressure(n), drho(n), ax(n), ay(n), dh(n)
+    integer(c_int), intent(in) :: n, columns, phase(n), renormalise
+    real(c_double), intent(inout) :: values(n, columns)
+    real(c_double), intent(out) :: rates(n, 2 + 2)
     integer(c_int), intent(out) :: status
     character(len=512), intent(out) :: message
     type(case_config) :: case
     type(solver_state) :: state
     integer :: code, p, counts(max_phases), m, given
+    real(dp) :: laid(n, columns)
 
-    pressure = 0.0_dp; drho = 0.0_dp; ax = 0.0_dp; ay = 0.0_dp; dh = 0.0_dp
+    rates = 0.0_dp
     call read_case(path, path, case, code, message)
     status = code
     if (code /= status_ok) return
@@ -168,10 +168,7 @@ contains
     end do
     associate (particles => state%particles, phases => state%phases)
       call allocate_particles(particles, counts(1:phases%count), moving_phase_count(phases))
-      particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
-      particles%vel(:, 1) = real(vx, wp); particles%vel(:, 2) = real(vy, wp)
-      particles%mass = real(mass, wp); particles%density = real(density, wp)
-      particles%smoothing_length = real(smoothing_length, wp)
+      call set_real_field_matrix(particles, values)
       do m = 1, n
         ! Fixed particles get the sound speed the scene gives them; their pressure is
         ! unused.
@@ -194,17 +191,16 @@ contains
                 'particle at most 2 particle_spacing**2 in the meridian plane'
       return
     end if
-    associate (particles => state%particles, rates => state%rates)
+    call real_field_matrix(state%particles, laid)
+    associate (particles => state%particles, solver_rates => state%rates)
       ! Back to the order given: each particle's id is its place there.
       do m = 1, n
         given = particles%id(m)
-        density(given) = particles%density(m)
-        pressure(given) = particles%pressure(m)
+        values(given, :) = laid(m, :)
         if (m > particles%moving) cycle
-        drho(given) = rates%density(m)
-        ax(given) = rates%acceleration(m, 1)
-        ay(given) = rates%acceleration(m, 2)
-        dh(given) = rates%smoothing_length(m)
+        rates(given, :) = [real(solver_rates%density(m), dp), &
+                           real(solver_rates%acceleration(m, :), dp), &
+                           real(solver_rates%smoothing_length(m), dp)]
       end do
     end associate
   end subroutine sph_rates
@@ -260,29 +256,24 @@ contains
     warning = oversubscription(int(threads), int(idle))
   end subroutine thread_warning
 
-  !> The circular slick's splitting (slick_axis): oil particles (phase 1) at (x, y) with
-  !> masses and densities, the axis at x = axis; those whose meridian area exceeds
-  !> `largest` are split. Returns the grown set's positions, masses and ids (room for 2n).
-  subroutine ring_split(n, x, y, vx, vy, mass, density, axis, largest, grown, gx, gy, gvx, &
-                        gvy, gmass, gid)
-    integer(c_int), intent(in) :: n
-    real(c_double), intent(in) :: x(n), y(n), vx(n), vy(n), mass(n), density(n), axis, largest
-    integer(c_int), intent(out) :: grown, gid(2 * n)
-    real(c_double), intent(out) :: gx(2 * n), gy(2 * n), gvx(2 * n), gvy(2 * n), gmass(2 * n)
+  !> The circular slick's splitting (slick_axis): oil particles (phase 1, their fields
+  !> the columns of `values`, real_field_matrix's layout), the axis at x = axis; those
+  !> whose meridian area exceeds `largest` are split. Returns the `grown` particles'
+  !> fields in the same layout and their ids (room for 2n).
+  subroutine ring_split(n, columns, values, axis, largest, grown, laid, id)
+    integer(c_int), intent(in) :: n, columns
+    real(c_double), intent(in) :: values(n, columns), axis, largest
+    integer(c_int), intent(out) :: grown, id(2 * n)
+    real(c_double), intent(out) :: laid(2 * n, columns)
     type(particle_set) :: particles
-    integer :: splits, m
+    integer :: splits
     call allocate_particles(particles, [int(n)], 1)
-    particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
-    particles%vel(:, 1) = real(vx, wp); particles%vel(:, 2) = real(vy, wp)
-    particles%mass = real(mass, wp); particles%density = real(density, wp)
-    particles%smoothing_length = 1.0_wp
+    call set_real_field_matrix(particles, values)
     call split_rings(particles, 1, 1, real(axis, wp), real(largest, wp), splits)
     grown = particles%count
-    gx = 0; gy = 0; gvx = 0; gvy = 0; gmass = 0; gid = 0
-    m = particles%count
-    gx(1:m) = particles%pos(:, 1); gy(1:m) = particles%pos(:, 2)
-    gvx(1:m) = particles%vel(:, 1); gvy(1:m) = particles%vel(:, 2)
-    gmass(1:m) = particles%mass; gid(1:m) = particles%id
+    call real_field_matrix(particles, laid)
+    id = 0
+    id(1:grown) = particles%id
   end subroutine ring_split
 
   !> The number of columns of field_remap's matrices: every real particle field, each
@@ -308,14 +299,15 @@ contains
   !> first `moving_phases` moving, every real field from the columns of `values`
   !> (half-step fields with `halves` /= 0), laid out anew by `source` (remap_particles)
   !> or, with `permute` /= 0, reordered by the rank `source` (reorder_particles).
-  !> Returns every field, the phases and the ids of the new layout.
+  !> Returns every field of the new layout and each of its particles' phase and id (the
+  !> columns of `labels`).
   subroutine field_remap(phases, counts, moving_phases, halves, permute, n, columns, values, &
-                         m, source, laid, phase, id)
+                         m, source, laid, labels)
     integer(c_int), intent(in) :: phases, counts(phases), moving_phases, halves, permute, n, &
                                   columns, m, source(m)
     real(c_double), intent(in) :: values(n, columns)
     real(c_double), intent(out) :: laid(m, columns)
-    integer(c_int), intent(out) :: phase(m), id(m)
+    integer(c_int), intent(out) :: labels(m, 2)
     type(particle_set) :: particles
     integer :: new_counts(phases), k
     call allocate_particles(particles, int(counts), int(moving_phases))
@@ -330,35 +322,29 @@ contains
       call remap_particles(particles, new_counts, int(moving_phases), int(source))
     end if
     call real_field_matrix(particles, laid)
-    phase = particles%phase
-    id = particles%id
+    labels(:, 1) = particles%phase
+    labels(:, 2) = particles%id
   end subroutine field_remap
 
   !> The levels' splitting or, with `coarsen`, merging (slick_refinement) of water
-  !> particles (phase 1) at (x, y) with velocities, masses, densities, h and levels, the
-  !> finest spacing `spacing`, and levels whose floors are `floor_height` (m, coarsest
-  !> last, 0): those above their level's band are split, or those below it merged 4 at a
-  !> time. Returns the particles after it (`count` of them, room for 4n: positions,
-  !> velocities, masses, densities, h, levels and ids), the merges and the kinetic
-  !> energy they took (J per m).
-  subroutine level_change(n, x, y, vx, vy, mass, density, smoothing_length, level, spacing, &
-                          levels, floor_height, coarsen, count, gx, gy, gvx, gvy, gmass, &
-                          gdensity, gh, glevel, gid, merges, energy_lost)
-    integer(c_int), intent(in) :: n, levels, level(n), coarsen
-    real(c_double), intent(in) :: x(n), y(n), vx(n), vy(n), mass(n), density(n), &
-                                  smoothing_length(n), spacing, floor_height(levels)
-    integer(c_int), intent(out) :: count, glevel(4 * n), gid(4 * n), merges
-    real(c_double), intent(out) :: gx(4 * n), gy(4 * n), gvx(4 * n), gvy(4 * n), &
-                                   gmass(4 * n), gdensity(4 * n), gh(4 * n), energy_lost
+  !> particles (phase 1, their fields the columns of `values`, real_field_matrix's
+  !> layout) of levels `level`, the finest spacing `spacing`, and levels whose floors are
+  !> `floor_height` (m, coarsest last, 0): those above their level's band are split, or
+  !> those below it merged 4 at a time. Returns the particles after it (`counts(1)` of
+  !> them, room for 4n: their fields in the same layout, their levels and ids the columns
+  !> of `labels`), the merges (counts(2)) and the kinetic energy they took (J per m).
+  subroutine level_change(n, columns, values, level, spacing, levels, floor_height, coarsen, &
+                          laid, labels, counts, energy_lost)
+    integer(c_int), intent(in) :: n, columns, levels, level(n), coarsen
+    real(c_double), intent(in) :: values(n, columns), spacing, floor_height(levels)
+    real(c_double), intent(out) :: laid(4 * n, columns), energy_lost
+    integer(c_int), intent(out) :: labels(4 * n, 2), counts(2)
     type(particle_set) :: particles
     type(level_map) :: map
-    integer :: changes, m
+    integer :: changes
     real(dp) :: lost
     call allocate_particles(particles, [int(n)], 1)
-    particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
-    particles%vel(:, 1) = real(vx, wp); particles%vel(:, 2) = real(vy, wp)
-    particles%mass = real(mass, wp); particles%density = real(density, wp)
-    particles%smoothing_length = real(smoothing_length, wp)
+    call set_real_field_matrix(particles, values)
     particles%level = int(level)
     map%levels = int(levels)
     map%phase = 1
@@ -366,44 +352,41 @@ contains
     allocate (map%floor_height(0:levels - 1, 2))
     map%floor_height(:, 1) = real(floor_height, dp)
     map%floor_height(:, 2) = real(floor_height, dp)
-    map%support_ratio = 2.0_dp * real(smoothing_length(1) / (spacing * 2.0_dp**level(1)), dp)
-    merges = 0
+    map%support_ratio = 2.0_dp * real(particles%smoothing_length(1) &
+                                      / (spacing * 2.0_dp**level(1)), dp)
+    counts(2) = 0
     energy_lost = 0
     if (coarsen /= 0) then
       call coarsen_particles(particles, 1, 1, map, changes, lost)
-      merges = changes
+      counts(2) = changes
       energy_lost = lost
     else
       call refine_particles(particles, 1, 1, map, changes)
     end if
-    count = particles%count
-    gx = 0; gy = 0; gvx = 0; gvy = 0; gmass = 0; gdensity = 0; gh = 0; glevel = 0; gid = 0
-    m = particles%count
-    gx(1:m) = particles%pos(:, 1); gy(1:m) = particles%pos(:, 2)
-    gvx(1:m) = particles%vel(:, 1); gvy(1:m) = particles%vel(:, 2)
-    gmass(1:m) = particles%mass; gdensity(1:m) = particles%density
-    gh(1:m) = particles%smoothing_length
-    glevel(1:m) = particles%level; gid(1:m) = particles%id
+    counts(1) = particles%count
+    call real_field_matrix(particles, laid)
+    labels = 0
+    labels(1:particles%count, 1) = particles%level
+    labels(1:particles%count, 2) = particles%id
   end subroutine level_change
 
-  !> The layer criterion's map (slick_refinement::follow_layer) of oil particles at (x, y)
-  !> of levels `level`: level 0's spacing `spacing`, particle_spacing's level `base`, N
-  !> `layer_particles`, the water's surface at rest `surface` (m), the support's ratio to
-  !> the spacing, the slick's centre, and `bins` bins from `low` of `width` (m). Returns
-  !> each bin's level and the height above which its water takes that level (huge where
-  !> the bin is not refined).
-  subroutine layer_map(n, x, y, level, spacing, base, layer_particles, surface, &
-                       support_ratio, centre, low, width, bins, bin_level, bin_floor)
+  !> The layer criterion's map (slick_refinement::follow_layer) of oil particles at `pos`
+  !> (m) of levels `level`: level 0's spacing `spacing`, particle_spacing's level `base`,
+  !> N `layer_particles`, the water's surface at rest `surface` (m), the support's ratio
+  !> to the spacing, the slick's centre, and bins of equal width between `edges` (m).
+  !> Returns each bin's level and the height above which its water takes that level
+  !> (huge where the bin is not refined), the columns of `bin_map`.
+  subroutine layer_map(n, pos, level, spacing, base, layer_particles, surface, &
+                       support_ratio, centre, bins, edges, bin_map)
     integer(c_int), intent(in) :: n, level(n), base, layer_particles, bins
-    real(c_double), intent(in) :: x(n), y(n), spacing, surface, support_ratio, centre, low, &
-                                  width
-    integer(c_int), intent(out) :: bin_level(bins)
-    real(c_double), intent(out) :: bin_floor(bins)
+    real(c_double), intent(in) :: pos(n, 2), spacing, surface, support_ratio, centre, &
+                                  edges(bins + 1)
+    real(c_double), intent(out) :: bin_map(bins, 2)
     type(particle_set) :: particles
     type(level_map) :: map
     integer :: k
     call allocate_particles(particles, [int(n)], 1)
-    particles%pos(:, 1) = real(x, hp); particles%pos(:, 2) = real(y, hp)
+    particles%pos = real(pos, hp)
     particles%level = int(level)
     map%levels = int(base) + 1
     map%base = int(base)
@@ -413,13 +396,15 @@ contains
     map%surface = real(surface, dp)
     map%support_ratio = real(support_ratio, dp)
     map%centre = real(centre, dp)
-    map%layer_low = real(low, dp)
-    map%layer_width = real(width, dp)
+    map%layer_low = real(edges(1), dp)
+    map%layer_width = real((edges(bins + 1) - edges(1)) / bins, dp)
     allocate (map%layer_level(bins))
     call follow_layer(map, particles)
-    bin_level = map%layer_level
-    bin_floor = huge(1.0_c_double)
-    where (bin_level < base) bin_floor = [(layer_floor(map, map%layer_level(k)), k = 1, bins)]
+    bin_map(:, 1) = map%layer_level
+    bin_map(:, 2) = huge(1.0_c_double)
+    do k = 1, bins
+      if (map%layer_level(k) < base) bin_map(k, 2) = layer_floor(map, map%layer_level(k))
+    end do
   end subroutine layer_map
 
 end module slick_probes

@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 # Importing the editable install rebuilds ./build (executable included) when a source
@@ -53,6 +54,45 @@ def probes():
     from pyslick import _probes
 
     return _probes.slick_probes
+
+
+#: The components of the vector fields by the names the probes' helpers take.
+COMPONENTS = {"x": ("pos", 0), "y": ("pos", 1), "vx": ("vel", 0), "vy": ("vel", 1)}
+
+
+def field_index(probes, name: str) -> int:
+    """The 0-based column of field `name` in the probes' particle matrices: a real
+    field of slick_particles' table, or a component of one ('x', 'y', 'vx', 'vy')."""
+    field, component = COMPONENTS.get(name, (name, 0))
+    first = int(probes.field_column(field))
+    assert first > 0, f"the particle table has no field {field!r}"
+    return first - 1 + component
+
+
+def particle_matrix(probes, **fields) -> np.ndarray:
+    """The particles as the probes take them: one row per particle, a column per real
+    field (slick_particles' table), the named fields set and the others zero."""
+    n = len(next(iter(fields.values())))
+    values = np.zeros((n, int(probes.field_columns())), order="F")
+    for name, column in fields.items():
+        values[:, field_index(probes, name)] = column
+    return values
+
+
+def field_of(probes, values: np.ndarray, name: str) -> np.ndarray:
+    """Column `name` of a probes' particle matrix (particle_matrix's names)."""
+    return values[:, field_index(probes, name)]
+
+
+def sph_rates(probes, case, phase, renormalise=0, **fields):
+    """probes.sph_rates on particles given by field (particle_matrix's names): the
+    particles after it (their density, renormalised with `renormalise`, and pressure)
+    and the rates d rho/dt, a_x, a_y and dh/dt, one column each."""
+    values = particle_matrix(probes, **fields)
+    rates, status, message = probes.sph_rates(str(case), np.asarray(phase, np.int32),
+                                              renormalise, values)
+    assert status == 0, message.decode().strip()
+    return values, rates
 
 
 @pytest.fixture(scope="session")

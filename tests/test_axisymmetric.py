@@ -5,7 +5,7 @@ rings must, ring masses, and a still tank staying at rest."""
 import numpy as np
 import pytest
 
-from conftest import start_and_end, write_case
+from conftest import field_of, particle_matrix, sph_rates, start_and_end, write_case
 from sph_reference import cubic, lattice_moment
 
 DX = 0.02
@@ -51,11 +51,9 @@ def block(columns=20, rows=30, first_column=0, slots=400):
 
 
 def rates(probes, case, x, y, phase, density, mass, h, vx, vy):
-    rho = np.array(density, order="F")
-    p, drho, ax, ay, dh, status, message = probes.sph_rates(
-        str(case), phase, 0, x, y, vx, vy, mass, rho, h)
-    assert status == 0, message
-    return drho, ax, ay
+    _, got = sph_rates(probes, case, phase, x=x, y=y, vx=vx, vy=vy, mass=mass,
+                       density=density, smoothing_length=h)
+    return got[:, 0], got[:, 1], got[:, 2]
 
 
 def odd_flux_first_column(a):
@@ -147,10 +145,10 @@ def test_pressure_and_continuity_of_rings_keep_the_energy_across_the_axis(probes
     mass[:n] = rest * DX**2 * 2 * np.pi * r
     near = r < 3 * DX
     vx = np.concatenate([np.where(near, rng.normal(0, 0.01, n), 0.0), np.zeros(slots)])
-    rho = np.array(density, order="F")
-    p, drho, ax, ay, _, status, message = probes.sph_rates(
-        str(case), phase, 0, x, y, vx, np.zeros(x.size), mass, rho, h)
-    assert status == 0, message
+    after, got = sph_rates(probes, case, phase, x=x, y=y, vx=vx, mass=mass, density=density,
+                           smoothing_length=h)
+    p, rho = field_of(probes, after, "pressure"), field_of(probes, after, "density")
+    drho, ax = got[:, 0], got[:, 1]
     kinetic = mass[:n] * vx[:n] * ax[:n]
     internal = mass[:n] * p[:n] / rho[:n] ** 2 * drho[:n]
     assert np.sum(np.abs(kinetic)) > 0
@@ -301,8 +299,11 @@ def test_a_ring_grown_past_two_cells_is_split_in_two(probes):
     mass = density * area * 2 * np.pi * r
     x, y = r + AXIS, np.array([1.0, 1.1, 1.2])
     vx, vy = np.array([0.1, -0.2, 0.3]), np.array([1.0, 2.0, 3.0])
-    grown, gx, gy, gvx, gvy, gmass, gid = probes.ring_split(
-        x, y, vx, vy, mass, density, AXIS, 2 * dx**2)
+    values = particle_matrix(probes, x=x, y=y, vx=vx, vy=vy, mass=mass, density=density,
+                             smoothing_length=np.ones(x.size))
+    grown, laid, gid = probes.ring_split(values, AXIS, 2 * dx**2)
+    gx, gy, gvx, gvy, gmass = (field_of(probes, laid, name)
+                               for name in ("x", "y", "vx", "vy", "mass"))
     assert grown == 4
     assert list(gid[:4]) == [1, 2, 3, 4]
     assert gmass[:4] == pytest.approx([mass[0], mass[1] / 2, mass[2], mass[1] / 2], rel=1e-15)

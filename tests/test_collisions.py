@@ -5,15 +5,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import field_of, particle_matrix
+
 FLOOR = ([0.0], [0.0], [0.0], [1.0])               # y = 0, fluid above
 CORNER = ([0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0])  # x = 0 and y = 0
 
 
 def collide(probes, x, y, vx, vy, planes, restitution, radius):
-    state = [np.array(v, dtype=float, order="F") for v in (x, y, vx, vy)]
+    values = particle_matrix(probes, x=x, y=y, vx=vx, vy=vy)
     px, py, nx, ny = (np.array(v, dtype=float) for v in planes)
-    count = probes.collide(*state, px, py, nx, ny, restitution, radius)
-    return (*state, count)
+    count = probes.collide(values, np.column_stack([px, py]), np.column_stack([nx, ny]),
+                           restitution, radius)
+    return (*(field_of(probes, values, name) for name in ("x", "y", "vx", "vy")), count)
 
 
 def test_floor_impact_by_hand(probes):

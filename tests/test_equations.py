@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import run_executable, write_case
+from conftest import field_of, run_executable, sph_rates, write_case
 
 # No gravity, no walls' effect (the rates ignore planes), symmetric pressure gradient.
 CONSERVATIVE = """
@@ -38,12 +38,10 @@ def rates(probes, case, cloud, phase=None, renormalise=0):
     """The solver's rates (slick_probes); phase[k] is particle k's row of the case's phase
     table (1 the oil, 2 the case's water), in blocks of increasing phase."""
     x, y, vx, vy, mass, density, h = cloud
-    phase = np.ones(x.size, dtype=np.int32) if phase is None else np.asarray(phase, np.int32)
-    rho = np.array(density, order="F")
-    p, drho, ax, ay, dh, status, message = probes.sph_rates(
-        str(case), phase, renormalise, x, y, vx, vy, mass, rho, h)
-    assert status == 0, message
-    return p, drho, ax, ay, dh, rho
+    phase = np.ones(x.size, dtype=np.int32) if phase is None else phase
+    after, got = sph_rates(probes, case, phase, renormalise, x=x, y=y, vx=vx, vy=vy,
+                           mass=mass, density=density, smoothing_length=h)
+    return (field_of(probes, after, "pressure"), *got.T, field_of(probes, after, "density"))
 
 
 @pytest.mark.parametrize("viscosity", [".false.", ".true."])

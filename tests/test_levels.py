@@ -10,7 +10,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import run_executable, write_case
+from conftest import field_of, particle_matrix, run_executable, write_case
 import pyslick
 
 #: An oil film on 1.2 m of water in three levels (dx, 2 dx, 4 dx) below 0.3 and 0.6 m.
@@ -181,11 +181,13 @@ def _change(probes, x, y, vx, vy, mass, density, level, dx=0.02, floors=(0.5, 0.
     """probes.level_change: the particles after the split (or merge), their fields
     (x, y, vx, vy, mass, density, h, level, id), the merges and the energy they took."""
     h = 1.3 * dx * 2.0**level
-    out = probes.level_change(x, y, vx, vy, mass, density, h, level, dx, np.array(floors),
-                              int(coarsen))
-    count = out[0]
-    fields = [v[:count] for v in out[1:10]]
-    return count, fields, out[10], out[11]
+    values = particle_matrix(probes, x=x, y=y, vx=vx, vy=vy, mass=mass, density=density,
+                             smoothing_length=h)
+    laid, labels, (count, merges), lost = probes.level_change(values, level, dx,
+                                                              np.array(floors), int(coarsen))
+    fields = [field_of(probes, laid, name)[:count]
+              for name in ("x", "y", "vx", "vy", "mass", "density", "smoothing_length")]
+    return count, fields + [labels[:count, 0], labels[:count, 1]], merges, lost
 
 
 def test_four_particles_below_their_band_merge_into_one_of_the_coarser_level(probes):
@@ -277,8 +279,10 @@ def test_the_layer_criterion_refines_where_the_oil_layer_is_thin(probes):
     x, y = np.array(rows).T
     level = np.full(len(x), 2, dtype=np.int32)
     bins = 40
-    bin_level, bin_floor = probes.layer_map(x, y, level, 0.01, 2, 4, 3.0, 2.6, 0.0, 0.0, 2 * s,
-                                            bins)
+    bin_map = probes.layer_map(np.column_stack([x, y]), level, spacing=0.01, base=2,
+                               layer_particles=4, surface=3.0, support_ratio=2.6, centre=0.0,
+                               edges=np.arange(bins + 1) * 2 * s)
+    bin_level, bin_floor = bin_map[:, 0].astype(int), bin_map[:, 1]
     centres = (np.arange(bins) + 0.5) * 2 * s
     expected = np.where(centres < 1.2, 2, np.where(centres < 2.0, 1, 0))
     beyond = centres > 2.6

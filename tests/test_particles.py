@@ -33,9 +33,9 @@ def _fields(probes, halves: bool) -> np.ndarray:
 
 def _lay(probes, source, halves=True, permute=False):
     values = _fields(probes, halves)
-    laid, phase, ident = probes.field_remap(COUNTS, MOVING_PHASES, int(halves), int(permute),
-                                            values, np.asarray(source, dtype=np.int32))
-    return values, laid, phase, ident
+    laid, labels = probes.field_remap(COUNTS, MOVING_PHASES, int(halves), int(permute),
+                                      values, np.asarray(source, dtype=np.int32))
+    return values, laid, labels[:, 0], labels[:, 1]
 
 
 @pytest.mark.parametrize("halves", [True, False])

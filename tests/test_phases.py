@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from conftest import CASES, FIELD_EPSILON, run_executable, start_and_end, write_case
+from conftest import (CASES, FIELD_EPSILON, run_executable, sph_rates, start_and_end,
+                      write_case)
 import pyslick
 
 
@@ -173,10 +174,9 @@ def test_oil_in_water_at_rest_is_buoyed_up(probes, tmp_path, side):
     order = np.argsort(np.where(oil, 1, 2), kind="stable")
     x, y, rho, oil = x[order], y[order], rho[order], oil[order]
     phase = np.where(oil, 1, 2).astype(np.int32)
-    out = probes.sph_rates(str(case), phase, 0, x, y, 0 * x, 0 * y, rho * dx**2,
-                           np.array(rho, order="F"), np.full(x.size, 1.3 * dx))
-    assert out[5] == 0, out[6]
-    ay = out[3]
+    _, got = sph_rates(probes, case, phase, x=x, y=y, mass=rho * dx**2, density=rho,
+                       smoothing_length=np.full(x.size, 1.3 * dx))
+    ay = got[:, 2]
     assert np.allclose(ay[oil], (1000.0 / 850.0 - 1) * g, rtol=5e-3)
     around = ~oil & (np.abs(x - centre[0]) < 0.2) & (np.abs(y - centre[1]) < 0.2)
     assert np.max(np.abs(ay[around])) < 0.02 * g
@@ -242,10 +242,9 @@ def test_the_hydrostatic_split_buoys_oil_exactly_wherever_the_particles_lie(prob
     def rates(split_depth, pressure):
         case = write_case(tmp_path, SPLIT_CASE.format(split=split_depth))
         rho = rest * (1 + pressure / b) ** (1 / gamma)
-        out = probes.sph_rates(str(case), phase, 0, x, y, 0 * x, 0 * y, rho * dx**2,
-                               np.array(rho, order="F"), np.full(x.size, 1.3 * dx))
-        assert out[5] == 0, out[6]
-        return out[2], out[3], rho
+        _, got = sph_rates(probes, case, phase, x=x, y=y, mass=rho * dx**2, density=rho,
+                           smoothing_length=np.full(x.size, 1.3 * dx))
+        return got[:, 1], got[:, 2], rho
 
     pressure, share = split_column(depth, split, b, gamma, g_rest)
     ax, ay, rho = rates(split, pressure)
