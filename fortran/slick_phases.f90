@@ -24,7 +24,9 @@ module slick_phases
   public :: interaction_count
   public :: partner_receives, phase_acting_as, moving_phase_count
 
-  integer, parameter :: max_phases = 4
+  !> Rows of the phase table: a scene uses up to four today (oil, water, walls, the
+  !> axis's images); the rest is room for a new phase without touching the table.
+  integer, parameter :: max_phases = 8
   integer, parameter :: interaction_none = 0
   integer, parameter :: interaction_same_fluid = 1
   integer, parameter :: interaction_other_fluid = 2

@@ -32,13 +32,12 @@ module slick_simulation
   private
   public :: run_record, run_case, time_step_limit
 
-  !> The files a run leaves, and those pyslick draws from them; removed at the start of a
-  !> fresh run so that no stale file survives (a resumed run keeps them until its own
-  !> replace them).
-  character(len=*), parameter :: output_files(12) = &
+  !> The files a run leaves, and any figure drawn from them (whatever draws it, by its
+  !> kind); removed at the start of a fresh run so that no stale file survives (a resumed
+  !> run keeps them until its own replace them).
+  character(len=*), parameter :: output_files(9) = &
     [character(len=16) :: 'summary.json', 'series.csv', 'particles.csv', 'case.nml', &
-     'profile.csv', 'checkpoint.bin', 'snapshot_*.vtk', 'diameter.png', 'profile.png', &
-     'handoff.png', 'figure6.png', 'figure6.pdf']
+     'profile.csv', 'checkpoint.bin', 'snapshot_*.vtk', '*.png', '*.pdf']
 
 contains
 
