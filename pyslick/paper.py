@@ -23,12 +23,30 @@ TABLE3 = {
     0.92: 5 * 3600 + 43 * 60 + 31,
 }
 
+#: s, the paper's t_f (Eq. 10 for its column: 1 m of oil 850 kg/m3 on water 1000 kg/m3).
+PHASE_END_TIME = 0.8244
+
+#: The paper's scene: its column and fluids, as case values.
+SCENE = {"column_height": 1.0, "column_width": 1.0, "oil_density": 850.0,
+         "water_density": 1000.0, "gravity": 9.81}
+
+
+def is_paper_scene(result) -> bool:
+    """Whether a result (pyslick.Result) is of the paper's scene: the rigid plane with the
+    paper's column and fluids, whose quoted numbers it may be set beside."""
+    values = result.summary.get("case_values", {})
+    return result.scene == "rigid plane" and all(
+        abs(float(values.get(name, float("nan"))) - value) <= 1e-9 * value
+        for name, value in SCENE.items())
+
+
 #: The restitution coefficients the paper ran.
 RESTITUTIONS = tuple(TABLE2)
 
 FAY_NOTE = (
     "The paper's Fay diameter, 3.0971 m, does not follow from its stated inputs: for its "
-    "cylinder (1 m high, 1 m across: V = pi/4 m3), Delta = 0.15 and t_f = 0.8244 s, Eq. 8 "
+    "cylinder (1 m high, 1 m across: V = pi/4 m3), Delta = 0.15 and t_f = "
+    f"{PHASE_END_TIME} s, Eq. 8 "
     "gives {fay:.4f} m; 3.0971 m needs V h0 = 3.405 m4. The project's columns are computed; "
     "the paper's are quoted."
 )

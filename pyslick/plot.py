@@ -12,28 +12,36 @@ from .result import Result
 
 
 def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[str] | None = None):
-    """Slick diameter D(t) of each result against Fay's gravity-inertial curve (the
-    paper's Figure 6). Draws on `ax` (a new figure when None); saves to `path` (PNG, PDF,
-    ... by its suffix) when given. Returns the axes."""
+    """Slick diameter D(t) (m against s) of each result against Fay's gravity-inertial
+    curve of the first's geometry (the paper's Figure 6), with the end of the phase t_f
+    (Eq. 10) of the first, and the paper's quoted values where the first is the paper's
+    scene. Several results get a panel below with their differences from the first (in
+    cm, or m where they reach a metre). Draws on `ax` (a new figure when None); saves to `path` (PNG, PDF, ... by its
+    suffix) when given. Returns the axes of D(t)."""
     import matplotlib
 
     if ax is None and path is not None:
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    if ax is None:
+    differences = None
+    if ax is None and len(results) > 1:
+        _, (ax, differences) = plt.subplots(2, 1, figsize=(6.4, 5.4), sharex=True,
+                                            height_ratios=[3, 1], constrained_layout=True)
+    elif ax is None:
         _, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+    elif len(results) > 1:
+        from mpl_toolkits.axes_grid1 import make_axes_locatable
+
+        differences = make_axes_locatable(ax).append_axes("bottom", size="33%", pad=0.35,
+                                                          sharex=ax)
     # CR moves D by centimetres: line styles keep overlapping curves apart.
     styles = ["-", "--", "-.", ":"]
     for k, result in enumerate(results):
-        restitution = result.summary.get("restitution")
-        gravity = result.summary.get("gravity_model", "?")
-        label = f"SPH, CR = {restitution:.2f}, {gravity} g" if restitution is not None \
-            else f"SPH, {result.name}"
         ended = "" if result.status == "completed" else \
             f" ({result.status} at {result.time[-1]:.3f} s)"
         ax.plot(result.time, result.diameter, ls=styles[k % len(styles)], lw=1.6 - 0.25 * (k % 4),
-                label=f"{label}: D({result.time[-1]:.3g} s) = {result.diameter_final:.3f} m"
+                label=f"{result.label}: D({result.time[-1]:.3g} s) = {result.diameter_final:.3f} m"
                 f"{ended}")
     reference = results[0]
     t = np.linspace(0.0, reference.time[-1], 200)
@@ -43,29 +51,34 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
                   f"{reference.fay_diameter_final:.3f} m")
     from . import paper
 
-    # The paper's quoted values at its t_f, for comparison (never used as results).
-    ax.plot([reference.time[-1]], [paper.TABLE2[0.92][0]], "o", color="C3", ms=5,
-            label=f"paper: SPH, CR = 0.92, {paper.TABLE2[0.92][0]:.3f} m")
-    ax.plot([reference.time[-1]], [paper.TABLE2[0.92][1]], "s", mfc="none", color="k", ms=6,
-            label=f"paper: Fay, {paper.TABLE2[0.92][1]:.4f} m")
-    if len(results) > 1:
-        # The curves part by centimetres only: their differences from the first, in cm.
-        inset = ax.inset_axes([0.62, 0.12, 0.34, 0.3])
-        first = results[0]
+    if paper.is_paper_scene(reference):
+        # The paper's quoted values at its t_f, for comparison (never used as results).
+        ax.plot([paper.PHASE_END_TIME], [paper.TABLE2[0.92][0]], "o", color="C3", ms=5,
+                label=f"paper: SPH, CR = 0.92, {paper.TABLE2[0.92][0]:.3f} m")
+        ax.plot([paper.PHASE_END_TIME], [paper.TABLE2[0.92][1]], "s", mfc="none", color="k",
+                ms=6, label=f"paper: Fay, {paper.TABLE2[0.92][1]:.4f} m")
+    if differences is not None:
+        apart = [result.diameter - np.interp(result.time, reference.time, reference.diameter)
+                 for result in results]
+        # CR moves D by centimetres, a model by metres.
+        scale, unit = (100.0, "cm") if max(np.max(np.abs(d)) for d in apart) < 1.0 else (1.0, "m")
         for k, result in enumerate(results):
-            inset.plot(result.time, 100 * (result.diameter
-                                           - np.interp(result.time, first.time, first.diameter)),
-                       ls=styles[k % len(styles)], lw=1.2)
-        inset.tick_params(labelsize=6)
-        inset.set_title(f"D - D(CR = {first.summary.get('restitution', 0):.2f}) (cm)", fontsize=7)
-    ax.axvline(reference.time[-1], color="0.6", lw=0.8, ls=":")
-    ax.annotate("end of phase $t_f$", (reference.time[-1], ax.get_ylim()[0]),
+            differences.plot(result.time, scale * apart[k], ls=styles[k % len(styles)], lw=1.2)
+        differences.set_ylabel(f"difference ({unit})", fontsize=8)
+        differences.set_title(f"D minus D of {reference.label}", fontsize=8)
+        differences.tick_params(labelsize=7)
+        differences.grid(True, lw=0.4, alpha=0.5)
+    t_f = reference.phase_end_time
+    for axes in (ax, differences):
+        if axes is not None:
+            axes.axvline(t_f, color="0.6", lw=0.8, ls=":")
+    ax.annotate(f"end of phase $t_f$ = {t_f:.3f} s", (t_f, ax.get_ylim()[0]),
                 xytext=(-4, 6), textcoords="offset points", ha="right", fontsize=8, color="0.4")
     ax.annotate("Fay's law is for a release from a point (D = 0 at t = 0);\n"
                 "the column starts 1 m wide", (0.02, 0.97), xycoords="axes fraction",
                 va="top", fontsize=7, color="0.35")
     ax.set_title("Oil slick diameter in the gravity-inertial phase")
-    ax.set_xlabel("time $t$ (s)")
+    (differences if differences is not None else ax).set_xlabel("time $t$ (s)")
     ax.set_ylabel("slick diameter $D$ (m)")
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=7, loc="center left")

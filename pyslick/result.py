@@ -102,6 +102,37 @@ class Result:
         return moving * steps / max(loop, 1e-12)
 
     @property
+    def scene(self) -> str:
+        """What the run models: 'rigid plane' (the paper's oil on a plane at water level),
+        'floating slick' (oil on moving water, a planar section) or 'circular slick' (on
+        moving water, axisymmetric)."""
+        if self.summary.get("water") != "moving":
+            return "rigid plane"
+        geometry = self.summary.get("case_values", {}).get("geometry", "planar")
+        return "circular slick" if geometry == "axisymmetric" else "floating slick"
+
+    @property
+    def label(self) -> str:
+        """The model in a few words for legends: the scene, and on the rigid plane its CR
+        and gravity model (which act only there)."""
+        if self.scene != "rigid plane":
+            return f"SPH, {self.scene}"
+        restitution = self.summary.get("restitution")
+        gravity = self.summary.get("gravity_model", "?")
+        return (f"SPH, CR = {restitution:.2f}, {gravity} g" if restitution is not None
+                else f"SPH, {self.name}")
+
+    @property
+    def phase_end_time(self) -> float:
+        """t_f, the end of the gravity-inertial phase (the paper's Eq. 10) for this run's
+        column, oil, water and gravity, in s; whatever end_time the run was given."""
+        from . import fay
+
+        case = self.summary.get("case_values", {})
+        return fay.phase_end_time(case["column_height"], case["oil_density"],
+                                  case["water_density"], case["gravity"])
+
+    @property
     def fay_law(self) -> str:
         """The Fay law the run is compared with: 'planar' (a floating slick's 2D section)
         or 'axisymmetric' (the circular slick, and the paper's rigid plane, as the paper
