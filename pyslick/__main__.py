@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any, Sequence
@@ -131,13 +132,31 @@ def command_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+#: s, how often a stage of a long command says it is still running.
+STAGE_HEARTBEAT_S = 20.0
+
+
 @contextlib.contextmanager
-def _stage(what: str):
-    """One line when a stage of a long command starts and one when it ends, with its time:
-    a quiet command still says what it is doing."""
+def _stage(what: str, every: float = STAGE_HEARTBEAT_S):
+    """One line when a stage of a long command starts, one every `every` seconds while it
+    runs and one when it ends, with its time: a quiet command still says what it is
+    doing, and that it is alive."""
     start = time.monotonic()
     print(f"pyslick: {what}: started", flush=True)
-    yield
+    finished = threading.Event()
+
+    def heartbeat() -> None:
+        while not finished.wait(every):
+            print(f"pyslick: {what}: running, {time.monotonic() - start:.0f} s so far",
+                  flush=True)
+
+    beat = threading.Thread(target=heartbeat, daemon=True)
+    beat.start()
+    try:
+        yield
+    finally:
+        finished.set()
+        beat.join()
     print(f"pyslick: {what}: done in {time.monotonic() - start:.0f} s", flush=True)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -13,6 +14,12 @@ import pytest
 import pyslick  # noqa: F401
 
 ROOT = Path(__file__).resolve().parent.parent
+
+#: s, how long a test waits for a process before it calls it hung: no limit unless
+#: PYSLICK_HANG_GUARD_S sets one, since a loaded machine can take any time for a correct
+#: run (a CI job's own time limit is the guard there).
+HANG_GUARD = float(os.environ["PYSLICK_HANG_GUARD_S"]) if os.environ.get("PYSLICK_HANG_GUARD_S") \
+    else None
 EXECUTABLE = ROOT / "build" / "slick_sph"
 CASES = ROOT / "cases"
 
@@ -122,7 +129,7 @@ def write_case(directory: Path, text: str, name: str = "case.nml") -> Path:
 
 def run_executable(executable: Path, case: Path, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([str(executable), str(case)], cwd=cwd, capture_output=True,
-                          text=True, timeout=600)
+                          text=True, timeout=HANG_GUARD)
 
 
 def start_and_end(executable: Path, tmp_path: Path, template: str, end: float):

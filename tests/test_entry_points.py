@@ -4,6 +4,7 @@ import json
 import re
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -350,6 +351,20 @@ def test_a_stage_of_a_quiet_command_says_when_it_starts_and_ends(capsys):
     assert lines[0] == "pyslick: the floating slick to t_f: started"
     assert lines[1] == "work"
     assert re.fullmatch(r"pyslick: the floating slick to t_f: done in \d+ s", lines[2])
+
+
+def test_a_long_stage_says_it_is_running_between_its_start_and_end(capsys):
+    from pyslick.__main__ import _stage
+
+    with _stage("the circular slick to t_f", every=0.05):
+        time.sleep(0.32)
+    lines = capsys.readouterr().out.splitlines()
+    running = [line for line in lines if ": running, " in line]
+    assert lines[0].endswith("started") and lines[-1].startswith(
+        "pyslick: the circular slick to t_f: done in")
+    assert 4 <= len(running) <= 7
+    assert all(re.fullmatch(r"pyslick: the circular slick to t_f: running, \d+ s so far", line)
+               for line in running)
 
 
 def test_the_executable_and_python_end_with_the_same_lines(executable, small_case, tmp_path):

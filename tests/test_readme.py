@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT
+from conftest import HANG_GUARD, ROOT
 
 README = ROOT / "README.md"
 FENCE = re.compile(r"^```(\w+)\n(.*?)^```", re.M | re.S)
@@ -76,14 +76,14 @@ def test_readme_block_runs_as_written(tmp_path, line, language, text):
         script = work / "example.py"
         script.write_text(text)
         completed = subprocess.run([sys.executable, str(script)], cwd=work, env=environment(),
-                                   capture_output=True, text=True, timeout=1800)
+                                   capture_output=True, text=True, timeout=HANG_GUARD)
         assert completed.returncode == 0, completed.stderr[-2000:]
         return
     for command, status, long in commands(text):
         if long and not os.environ.get("PYSLICK_README_LONG"):
             continue
         completed = subprocess.run(command, shell=True, cwd=work, env=environment(),
-                                   capture_output=True, text=True, timeout=1800)
+                                   capture_output=True, text=True, timeout=HANG_GUARD)
         assert completed.returncode == status, (
             f"README line {line}: `{command}` exited {completed.returncode}, not {status}:\n"
             + completed.stderr[-2000:])

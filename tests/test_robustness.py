@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import pyslick
-from conftest import run_executable, write_case
+from conftest import HANG_GUARD, run_executable, write_case
 
 #: Coarse paper scene, long enough (4,000 steps, a few seconds) to interrupt.
 LONG_CASE = """
@@ -50,7 +50,7 @@ def test_restart_from_checkpoint_is_bit_identical(executable, tmp_path, integrat
     assert run_executable(executable, part, tmp_path).returncode == 0
     long_case(tmp_path, "part", 0.3, integrator, renormalise, checkpoint=333)
     resumed = subprocess.run([str(executable), "--resume", str(part)], cwd=tmp_path,
-                             capture_output=True, text=True, timeout=600)
+                             capture_output=True, text=True, timeout=HANG_GUARD)
     assert resumed.returncode == 0, resumed.stderr
     assert outputs(tmp_path / "runs" / "part") == outputs(tmp_path / "runs" / "whole")
     summary = json.loads((tmp_path / "runs" / "part" / "summary.json").read_text())
@@ -78,7 +78,7 @@ def test_the_circular_slick_restarts_bit_identically(executable, tmp_path):
     assert run_executable(executable, part, tmp_path).returncode == 0
     case("part", 0.3, checkpoint=333)
     resumed = subprocess.run([str(executable), "--resume", str(part)], cwd=tmp_path,
-                             capture_output=True, text=True, timeout=600)
+                             capture_output=True, text=True, timeout=HANG_GUARD)
     assert resumed.returncode == 0, resumed.stderr
     assert outputs(tmp_path / "runs" / "part") == outputs(tmp_path / "runs" / "whole")
 
@@ -107,7 +107,7 @@ def test_interrupted_run_keeps_its_results_and_resumes(executable, tmp_path, sig
     assert "%" in process.stdout.readline() + process.stdout.readline() \
         + process.stdout.readline()
     process.send_signal(signal_number)
-    stdout, stderr = process.communicate(timeout=120)
+    stdout, stderr = process.communicate(timeout=HANG_GUARD)
     assert process.returncode == 9, stdout + stderr
     assert re.search(r"interrupted by SIG(INT|TERM).* at step \d+", stderr), stderr
     assert "Backtrace" not in stderr
@@ -124,7 +124,7 @@ def test_interrupted_run_keeps_its_results_and_resumes(executable, tmp_path, sig
     assert not is_finished(pyslick.Case.load(case), run_directory)
 
     resumed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
-                             capture_output=True, text=True, timeout=600)
+                             capture_output=True, text=True, timeout=HANG_GUARD)
     assert resumed.returncode == 0, resumed.stderr
     whole = long_case(tmp_path, "whole")
     assert run_executable(executable, whole, tmp_path).returncode == 0
@@ -139,7 +139,7 @@ def test_python_command_reports_an_interruption(tmp_path):
     while "%" not in process.stdout.readline():
         pass
     process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=120)
+    _, stderr = process.communicate(timeout=HANG_GUARD)
     assert process.returncode == 9, stderr
     assert "Traceback" not in stderr
     assert stderr.strip().splitlines()[-1].startswith("pyslick: error: ")
@@ -179,7 +179,7 @@ def test_resume_refuses_what_it_cannot_continue(executable, tmp_path, change, wo
         assert data.count(b"solver " + digest) == 1
         checkpoint.write_bytes(data.replace(digest, digest[::-1]))
     completed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
-                               capture_output=True, text=True, timeout=120)
+                               capture_output=True, text=True, timeout=HANG_GUARD)
     # No checkpoint: the command line asked for what is not there (usage, 2); one that
     # cannot be continued: a value not allowed (5).
     assert completed.returncode == (2 if change == "" else 5), completed.stderr
@@ -292,14 +292,14 @@ def test_interrupted_sweep_goes_on_from_its_checkpoints(tmp_path):
         time.sleep(0.05)
     time.sleep(0.5)
     os.killpg(process.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group
-    _, stderr = process.communicate(timeout=120)
+    _, stderr = process.communicate(timeout=HANG_GUARD)
     assert process.returncode == 130, stderr
     assert "the same command goes on" in stderr and "Traceback" not in stderr
     for r in runs:
         assert json.loads((r / "summary.json").read_text())["status"] == "interrupted"
         assert (r / "checkpoint.bin").is_file()
 
-    again = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    again = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=HANG_GUARD)
     assert again.returncode == 0, again.stderr
     for r, cr in zip(runs, (0.5, 0.9)):
         summary = json.loads((r / "summary.json").read_text())

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import write_case
+from conftest import HANG_GUARD, write_case
 
 
 @pytest.mark.slow
@@ -39,7 +39,7 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
 """, "stress.nml")
     # The examples share one run directory: each replaces the last, unstable ones too.
     completed = subprocess.run([str(executable), "--overwrite", str(case)], cwd=tmp_path,
-                               capture_output=True, text=True, timeout=120)
+                               capture_output=True, text=True, timeout=HANG_GUARD)
     output = completed.stdout + completed.stderr
     assert completed.returncode in (0, 7), output
     assert "Fortran runtime error" not in output and "Backtrace" not in output

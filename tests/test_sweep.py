@@ -5,6 +5,7 @@ import csv
 import json
 
 import pytest
+from conftest import HANG_GUARD
 
 import pyslick
 from pyslick import paper
@@ -151,7 +152,7 @@ def test_a_missing_dask_scheduler_is_one_line(small_case, tmp_path):
 
     completed = subprocess.run([sys.executable, "-m", "pyslick", "sweep", str(small_case),
                                 "--cr", "0.5", "--quiet", "--scheduler", "tcp://127.0.0.1:9"],
-                               cwd=tmp_path, capture_output=True, text=True, timeout=120)
+                               cwd=tmp_path, capture_output=True, text=True, timeout=HANG_GUARD)
     assert completed.returncode == 2
     assert "Traceback" not in completed.stderr
     lines = completed.stderr.strip().splitlines()

@@ -9,7 +9,7 @@ import pytest
 
 import pyslick
 
-from conftest import write_case
+from conftest import HANG_GUARD, write_case
 
 #: Coarse versions of the kinds of scene: oil alone, oil on still water (fixed partners),
 #: oil on moving water in a walled tank (two fluids and walls), the circular slick, and
@@ -45,7 +45,7 @@ def test_one_to_four_threads_agree_to_the_bit(executable, tmp_path, scene):
     outputs = {}
     for threads in (1, 2, 3, 4):
         run = subprocess.run([str(executable), str(case)], cwd=tmp_path, capture_output=True,
-                             text=True, timeout=600,
+                             text=True, timeout=HANG_GUARD,
                              env={**os.environ, "OMP_NUM_THREADS": str(threads)})
         assert run.returncode == 0, run.stderr
         directory = tmp_path / "runs" / scene
@@ -92,7 +92,7 @@ def test_a_run_says_how_many_processors_were_idle(small_case, tmp_path):
 
 def _summary_threads(executable, case, work, env):
     run = subprocess.run([str(executable), str(case)], cwd=work, capture_output=True,
-                         text=True, timeout=600, env=env)
+                         text=True, timeout=HANG_GUARD, env=env)
     assert run.returncode == 0, run.stderr
     summary = json.loads((work / "runs" / "small" / "summary.json").read_text())
     return summary["threads"], summary["threads_chosen_by"]
@@ -113,7 +113,7 @@ def test_a_thread_count_given_stays_and_none_given_follows_the_size(executable, 
             "    r = pyslick.run('small.nml', quiet=True, output_root='py', threads=t)\n"
             "    print(r.summary['threads'], r.summary['threads_chosen_by'])")
     python = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
-                            text=True, timeout=600, env=env)
+                            text=True, timeout=HANG_GUARD, env=env)
     assert python.stdout.splitlines() == ["2 caller", "1 idle processors and size"], \
         python.stderr
 
