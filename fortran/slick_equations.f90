@@ -29,11 +29,11 @@ module slick_equations
                               sum_force, sum_moment
   use slick_geometry, only: geometry_planar, geometry_axisymmetric, section_measure
   use slick_hydrostatic_split, only: rest_state
+  use slick_tait, only: tait_pressure, tait_sound_speed
   implicit none
   private
   public :: rate_set, start_scheme, evaluate_kernels, renormalise_density
-  public :: equation_of_state, compute_rates, tait_pressure, tait_sound_speed, tait_density
-  public :: tait_hydrostatic
+  public :: equation_of_state, compute_rates
   public :: thread_share
 
   !> Rates of change of the moving particles, the sums they come from, and the
@@ -212,56 +212,6 @@ contains
       !$omp barrier
     end do
   end subroutine by_bands
-
-  !> Tait pressure B ((rho/rho0)**gamma - 1), in Pa.
-  elemental real(wp) function tait_pressure(rest_density, b, gamma, density)
-    real(dp), intent(in) :: rest_density, b, gamma
-    real(wp), intent(in) :: density
-    ! A whole gamma (the usual 7) as an integer power: a few multiplications, not pow().
-    if (gamma == aint(gamma)) then
-      tait_pressure = real(b, wp) * ((density / real(rest_density, wp))**nint(gamma) - 1.0_wp)
-    else
-      tait_pressure = real(b, wp) * ((density / real(rest_density, wp))**real(gamma, wp) &
-                                     - 1.0_wp)
-    end if
-  end function tait_pressure
-
-  !> Density at which the Tait pressure equals `pressure`, in kg/m3.
-  elemental real(dp) function tait_density(rest_density, b, gamma, pressure)
-    real(dp), intent(in) :: rest_density, b, gamma, pressure
-    tait_density = rest_density * (1.0_dp + pressure / b)**(1.0_dp / gamma)
-  end function tait_density
-
-  !> Pressure (Pa) at `depth` (m) below a level at `top_pressure` in a Tait fluid at rest:
-  !> dP/dd = rho(P) g, whose density grows with the pressure it carries. With
-  !> u = 1 + P/B it integrates to u**(1 - 1/gamma) = u_top**(1 - 1/gamma)
-  !> + (1 - 1/gamma) rho0 g d / B; rho0 g d alone leaves the column lighter than its
-  !> weight, and it settles. With gamma = 1, u = u_top exp(rho0 g d / B).
-  elemental real(dp) function tait_hydrostatic(rest_density, b, gamma, g, top_pressure, depth)
-    real(dp), intent(in) :: rest_density, b, gamma, g, top_pressure, depth
-    real(dp) :: power
-    if (gamma == 1.0_dp) then
-      tait_hydrostatic = (b + top_pressure) * exp(rest_density * g * depth / b) - b
-      return
-    end if
-    power = 1.0_dp - 1.0_dp / gamma
-    tait_hydrostatic = b * (((1.0_dp + top_pressure / b)**power &
-                             + power * rest_density * g * depth / b)**(1.0_dp / power) - 1.0_dp)
-  end function tait_hydrostatic
-
-  !> Sound speed sqrt(dP/drho) of the Tait equation, in m/s.
-  elemental real(wp) function tait_sound_speed(rest_density, b, gamma, density)
-    real(dp), intent(in) :: rest_density, b, gamma
-    real(wp), intent(in) :: density
-    real(wp) :: ratio
-    ratio = density / real(rest_density, wp)
-    if (gamma == aint(gamma)) then
-      tait_sound_speed = sqrt(real(gamma * b / rest_density, wp) * ratio**(nint(gamma) - 1))
-    else
-      tait_sound_speed = sqrt(real(gamma * b / rest_density, wp) &
-                              * ratio**real(gamma - 1.0_dp, wp))
-    end if
-  end function tait_sound_speed
 
   !> Pressure and sound speed of the moving particles, each phase with its own EOS.
   subroutine equation_of_state(phases, particles)

@@ -11,7 +11,7 @@ module slick_scene
   use slick_particles, only: particle_set, allocate_particles
   use slick_boundary, only: plane_set, make_planes
   use slick_geometry, only: geometry_id, geometry_axisymmetric, section_measure
-  use slick_equations, only: tait_density, tait_sound_speed, tait_pressure, tait_hydrostatic
+  use slick_tait, only: tait_density, tait_sound_speed, tait_pressure, tait_hydrostatic
   use slick_kernels, only: kernel_id, kernel_support_factor, lattice_moment
   use slick_hydrostatic_split, only: split_water, tabulate_rest_column
   use slick_refinement, only: level_map, level_spacing, target_level

@@ -9,7 +9,7 @@ module slick_simulation
   use slick_checkpoint, only: read_checkpoint, case_fingerprint, checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
   use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction, &
-                        scene_levels
+                        scene_levels, buoyancy_velocity, water_sound_speed, water_compression
   use slick_fay, only: paper_fay_diameter, planar_fay_diameter
   use slick_geometry, only: geometry_id, geometry_planar
   use slick_particles, only: particle_set
@@ -454,7 +454,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(48)
+    type(summary_entry) :: entries(53)
     character(len=16) :: wait_policy
     integer :: last, length, found, k
     real(dp), allocatable :: per_level(:)
@@ -538,6 +538,15 @@ contains
     entries(46) = text_entry('fay_law', record%fay_law)
     entries(47) = real_entry('fay_planar_diameter_m', record%fay_planar)
     entries(48) = real_entry('fay_axisymmetric_diameter_m', record%fay_axisymmetric)
+    ! The numerics in the flow's scales (slick_case's scaled_eos_b): B, the water's sound
+    ! speed against the buoyancy velocity, and with moving water its compression at rest.
+    entries(49) = real_entry('eos_b_pa', case%sph%eos_b)
+    entries(50) = real_entry('water_sound_speed_m_s', water_sound_speed(case))
+    entries(51) = real_entry('buoyancy_velocity_m_s', buoyancy_velocity(case))
+    entries(52) = real_entry('effective_mach_number', &
+                             buoyancy_velocity(case) / water_sound_speed(case))
+    entries(53) = real_entry('water_compression', water_compression(case))
+    if (case%scene%water /= 'moving') entries(53)%value = 'null'
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)

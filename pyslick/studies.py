@@ -6,12 +6,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from . import circular, validation
+from . import circular, spills, validation
 from .study import Study
 
 ROOT = Path(__file__).resolve().parent.parent
 #: The studies docs/validation.md has, each its own section, in the document's order.
-STUDIES: dict[str, Study] = {study.name: study for study in (validation.STUDY, circular.STUDY)}
+STUDIES: dict[str, Study] = {study.name: study for study in (validation.STUDY, circular.STUDY,
+                                                              spills.STUDY)}
 #: name -> what it validates.
 SECTIONS = {name: study.about for name, study in STUDIES.items()}
 _MARK = "<!-- pyslick validate --study {} -->"

@@ -6,14 +6,17 @@ the circular slick); pyslick.studies runs them and writes the document."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
 from . import fay
 from .case import Case
-from .result import Result
+from .result import Result, load_result
 
 
 @dataclass(frozen=True)
@@ -55,3 +58,42 @@ class Study:
     about: str
     run: Callable[[Path, int, bool], dict[str, Result]]
     document: Callable[[dict[str, Result], Path], list[str]]
+
+
+def run_all(runs: list[Run], source: Path, output_root: Path, workers: int = 2,
+            long: bool = False) -> dict[str, Result]:
+    """Run (or reuse) `runs` of the shipped case `source` into ``<output_root>/validation/``,
+    `workers` at a time, the long ones only if `long`; name -> Result of every run that
+    has a result. A run the solver's checks stopped keeps its series to the stop, marked
+    with why (its status), and is reported as such."""
+    from .batch import is_finished, run_one
+    from .errors import SimulationError
+
+    every = {run.name: run for run in runs}
+    cases = {name: case_of(run, output_root, source) for name, run in every.items()}
+    directory = output_root / "validation"
+
+    def ended(name: str) -> bool:
+        stored = directory / name
+        return is_finished(cases[name], stored) or (
+            (stored / "summary.json").is_file() and not (stored / "checkpoint.bin").is_file()
+            and load_result(stored).status in ("unstable", "failed"))
+
+    todo = [name for name in cases if not ended(name) and (long or not every[name].long)]
+    if todo:
+        workers = max(1, min(workers, len(todo)))
+        # The cores shared among the runs at once; the results do not depend on it.
+        threads = max(1, (os.cpu_count() or 1) // workers)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(run_one, dict(cases[name].groups), name, str(source),
+                                   threads): name
+                       for name in todo}
+            for future in as_completed(futures):
+                try:
+                    future.result()
+                    print(f"validation: {futures[future]} finished", flush=True)
+                except SimulationError as error:
+                    print(f"validation: {futures[future]} stopped: {error}", flush=True)
+    return {name: load_result(directory / name) for name in cases
+            if not every[name].long or ended(name)}
+

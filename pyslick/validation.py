@@ -12,9 +12,6 @@ thickness profiles, the observed order of the dx study, each phase's mass.
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -23,8 +20,8 @@ from .analysis import (FIT_WINDOW, Fit, Front, Spill, fay_axisymmetric, fay_plan
                        fronts, observed_order, planar_k1, plot_profile_against, richardson,
                        shallow_water_of, shallow_water_table, similarity_shape, spacing_for,
                        spill_of, time_against_error, value_at)
-from .result import Result, load_result
-from .study import Run, Study, case_of
+from .result import Result
+from .study import Run, Study, run_all
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "cases" / "floating.nml"
@@ -78,26 +75,7 @@ def run_studies(output_root: Path = ROOT / "runs", workers: int = 2,
                 long: bool = False) -> dict[str, Result]:
     """Run (or reuse) every run, the long ones only if `long`; name -> Result of every
     finished run (a long run not yet finished is left out)."""
-    from .batch import is_finished, run_one
-
-    every = {run.name: run for run in runs()}
-    cases = {name: case_of(run, output_root, CASE) for name, run in every.items()}
-    directory = output_root / "validation"
-    todo = [name for name, case in cases.items() if not is_finished(case, directory / name)
-            and (long or not every[name].long)]
-    if todo:
-        workers = max(1, min(workers, len(todo)))
-        # The cores shared among the runs at once; the results do not depend on it.
-        threads = max(1, (os.cpu_count() or 1) // workers)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(run_one, dict(cases[name].groups), name, str(CASE),
-                                   threads): name
-                       for name in todo}
-            for future in as_completed(futures):
-                print(f"validation: {futures[future]} finished", flush=True)
-                future.result()
-    return {name: load_result(directory / name) for name, case in cases.items()
-            if not every[name].long or is_finished(case, directory / name)}
+    return run_all(runs(), CASE, output_root, workers, long)
 
 
 # ---- Analysis: everything the document says, from the stored results. ----

@@ -159,7 +159,7 @@ VARIANT = """
 &scene water = '{water}' /
 &fluid oil_density = 850.0, oil_viscosity = 3.32e-3, water_viscosity = 1.0e-3 /
 &sph pressure_gradient = '{gradient}', laminar_viscosity = {laminar}, av_beta = 0.5,
-  density_diffusion = {diffusion} /
+  density_diffusion = {diffusion}, eos_b = 0.85e5 /
 &time end_time = 1.0 /
 """
 

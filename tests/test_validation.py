@@ -9,7 +9,7 @@ import pytest
 
 from conftest import SMALL_CASE, write_case
 import pyslick
-from pyslick import analysis, validation
+from pyslick import analysis, study, validation
 from pyslick.result import Result
 
 
@@ -128,8 +128,8 @@ def test_runs_of_hours_run_only_when_asked(monkeypatch, tmp_path, long):
             submitted.append(name)
             raise SystemExit("stop here: the schedule is what this test checks")
 
-    monkeypatch.setattr(validation, "ProcessPoolExecutor", Pool)
-    monkeypatch.setattr(validation, "load_result", lambda directory: directory.name)
+    monkeypatch.setattr(study, "ProcessPoolExecutor", Pool)
+    monkeypatch.setattr(study, "load_result", lambda directory: directory.name)
     if long:
         with pytest.raises(SystemExit):
             validation.run_studies(tmp_path, long=True)
