@@ -127,6 +127,14 @@ def write_case(directory: Path, text: str, name: str = "case.nml") -> Path:
     return path
 
 
+def yield_the_processor() -> None:
+    """For a process a test interrupts mid-run (Popen's preexec_fn): the lowest priority,
+    so that on a loaded machine it cannot run to its end before the test, reading its
+    progress at normal priority, sends the signal; on an idle machine it changes
+    nothing."""
+    os.nice(19)
+
+
 def run_executable(executable: Path, case: Path, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([str(executable), str(case)], cwd=cwd, capture_output=True,
                           text=True, timeout=HANG_GUARD)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import pyslick
-from conftest import HANG_GUARD, run_executable, write_case
+from conftest import HANG_GUARD, run_executable, write_case, yield_the_processor
 
 #: Coarse paper scene, long enough (4,000 steps, a few seconds) to interrupt.
 LONG_CASE = """
@@ -102,7 +102,8 @@ def test_python_resume_matches_the_executable(executable, tmp_path):
 def test_interrupted_run_keeps_its_results_and_resumes(executable, tmp_path, signal_number):
     case = long_case(tmp_path, "stopped", progress=True)
     process = subprocess.Popen([str(executable), str(case)], cwd=tmp_path,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=yield_the_processor)
     # The first progress line comes at 10 % of the steps: the loop is running.
     assert "%" in process.stdout.readline() + process.stdout.readline() \
         + process.stdout.readline()
@@ -135,7 +136,7 @@ def test_python_command_reports_an_interruption(tmp_path):
     case = long_case(tmp_path, "stopped", progress=True)
     process = subprocess.Popen([sys.executable, "-m", "pyslick", "run", str(case)],
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
+                               text=True, preexec_fn=yield_the_processor)
     while "%" not in process.stdout.readline():
         pass
     process.send_signal(signal.SIGINT)
@@ -284,9 +285,10 @@ def test_interrupted_sweep_goes_on_from_its_checkpoints(tmp_path):
     command = [sys.executable, "-m", "pyslick", "sweep", str(case), "--cr", "0.5", "0.9",
                "--output-root", str(tmp_path / "runs"), "--name", "s"]
     process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+                               stderr=subprocess.PIPE, text=True, start_new_session=True,
+                               preexec_fn=yield_the_processor)
     runs = [tmp_path / "runs" / "s" / name for name in ("cr0.5", "cr0.9")]
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + (HANG_GUARD or float("inf"))
     while not all((r / "case.nml.part").exists() for r in runs):
         assert time.monotonic() < deadline and process.poll() is None
         time.sleep(0.05)
