@@ -263,9 +263,11 @@ def test_the_hydrostatic_split_buoys_oil_exactly_wherever_the_particles_lie(prob
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("gamma", [7.0, 1.0])
+# gamma = 1 with a B ten times the other's: at 2e4 Pa the water would be 80 % compressed
+# at the bottom, which the case check refuses (max_compression).
+@pytest.mark.parametrize("gamma,b", [(7.0, 2.0e4), (1.0, 2.0e5)])
 def test_the_split_s_table_is_its_closed_form_to_round_off(probes, precision, tmp_path,
-                                                            gamma):
+                                                            gamma, b):
     # The time loop reads the split's rest state from a cubic Hermite table in depth; here
     # it is held against the closed form at 40,000 heights from above the blend to the
     # lowest wall particle, and the closed form against the RK4 column at 400 of them. The table's nodes take in
@@ -273,7 +275,7 @@ def test_the_split_s_table_is_its_closed_form_to_round_off(probes, precision, tm
     from sph_reference import lattice_moment, wendland_c2
 
     case = write_case(tmp_path, SPLIT_CASE.format(split=0.6).replace(
-        "eos_b = 2.0e4,", f"eos_b = 2.0e4, eos_gamma = {gamma},"))
+        "eos_b = 2.0e4,", f"eos_b = {b}, eos_gamma = {gamma},"))
     y = np.linspace(-0.06, 1.25, 40001)
     pressure, weight, exact_pressure, exact_weight, status, message = \
         probes.split_rest_state(str(case), y)
@@ -286,9 +288,9 @@ def test_the_split_s_table_is_its_closed_form_to_round_off(probes, precision, tm
     assert np.max(np.abs(weight - exact_weight)) < tolerance * exact_weight.max()
     g_rest = 9.81 / lattice_moment(1.3, wendland_c2)
     every = slice(None, None, 100)
-    column, share = split_column(depth[every], 0.6, 2.0e4, gamma, g_rest)
+    column, share = split_column(depth[every], 0.6, b, gamma, g_rest)
     assert np.allclose(exact_pressure[every], column, rtol=1e-9, atol=1e-9)
-    rho_s = 1000.0 * (1 + column / 2.0e4) ** (1 / gamma)
+    rho_s = 1000.0 * (1 + column / b) ** (1 / gamma)
     assert np.allclose(exact_weight[every], rho_s * share * 9.81, rtol=1e-9, atol=1e-9)
 
 
