@@ -63,8 +63,11 @@ def measures(result: Result) -> dict[str, float]:
     spill = spill_of(result)
     height = result.summary["case_values"]["column_height"]
     reached = float(result.time[-1] / spill.t_f)
-    out = {f"extent_{t:g}": value_at(result, t) / height if reached >= t else float("nan")
-           for t in TIMES}
+    # The extent where the profile crosses the threshold, not its bins' edges (2 dx: a
+    # sixth of the column at N = 12.5).
+    series = "extent" if result.extent_interpolated is None else "extent_interpolated"
+    out = {f"extent_{t:g}": value_at(result, t, series) / height if reached >= t
+           else float("nan") for t in TIMES}
     out["diameter_1"] = value_at(result, 1.0, "diameter") / height
     window = (WINDOW[0], min(WINDOW[1], reached))
     shape = fit(result, window) if reached > WINDOW[0] + 1 else None
@@ -118,16 +121,21 @@ def document(results: dict[str, Result], figures: Path) -> list[str]:
                          f"{_cell(m['extent_1'])} | {_cell(m['extent_5'])} | "
                          f"{_cell(m['exponent'])} | {_cell(m['k1'])} | {_cell(m['froude'])} |")
     lines += ["", "The spread across the spills at each resolution, (largest - smallest) / "
-              "mean (the target: within 5 % at the finest, shrinking with N):", "",
-              "| N | runs | extent/h0 at t_f | extent/h0 at 5 t_f | k1 | front Fr |",
+              "mean, of all of them, of the paper's oil in its three columns, and of the "
+              "oils in the 1 m column (the target: within 5 % at the finest, shrinking with "
+              "N; docs/notes/2026-12-22-scales.md for what moves the heavy oils):", "",
+              "| N | spills | extent/h0 at t_f | extent/h0 at 5 t_f | k1 | front Fr |",
               "|---|---|---|---|---|---|"]
+    groups = {"all": SPILLS, "columns": [s for s in SPILLS if s[0] == 850.0],
+              "oils": [s for s in SPILLS if s[1] == 1.0]}
     for n in RESOLUTIONS:
-        rows = [table[run_name(oil, height, n)] for oil, height in SPILLS
-                if run_name(oil, height, n) in table]
-        if rows:
-            lines.append(f"| {n:g} | {len(rows)} | " + " | ".join(
-                f"{100 * spread([r[key] for r in rows]):.1f} %"
-                for key in ("extent_1", "extent_5", "k1", "froude")) + " |")
+        for group, members in groups.items():
+            rows = [table[run_name(oil, height, n)] for oil, height in members
+                    if run_name(oil, height, n) in table]
+            if rows:
+                lines.append(f"| {n:g} | {group} ({len(rows)}) | " + " | ".join(
+                    f"{100 * spread([r[key] for r in rows]):.1f} %"
+                    for key in ("extent_1", "extent_5", "k1", "froude")) + " |")
     if table:
         _plot(results, figures / "validation_spills.png")
         lines += ["", "![D/h0 and extent/h0 against t/t_f](validation_spills.png)"]
@@ -151,7 +159,8 @@ def _plot(results: dict[str, Result], path: Path) -> None:
         t_f = spill_of(result).t_f
         label = f"oil {oil:g} kg/m3, h0 = {height:g} m, N = {finest[-1]:g}"
         top.plot(result.time / t_f, result.diameter / height, color=f"C{k}", label=label)
-        bottom.plot(result.time / t_f, result.extent / height, color=f"C{k}")
+        extent = result.extent if result.extent_interpolated is None else result.extent_interpolated
+        bottom.plot(result.time / t_f, extent / height, color=f"C{k}")
     top.set_ylabel("$D / h_0$")
     bottom.set_ylabel("extent / $h_0$")
     bottom.set_xlabel("$t / t_f$")
