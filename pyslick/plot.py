@@ -74,8 +74,9 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
             axes.axvline(t_f, color="0.6", lw=0.8, ls=":")
     ax.annotate(f"end of phase $t_f$ = {t_f:.3f} s", (t_f, ax.get_ylim()[0]),
                 xytext=(-4, 6), textcoords="offset points", ha="right", fontsize=8, color="0.4")
+    width = reference.summary.get("case_values", {}).get("column_width", 1.0)
     ax.annotate("Fay's law is for a release from a point (D = 0 at t = 0);\n"
-                "the column starts 1 m wide", (0.02, 0.97), xycoords="axes fraction",
+                f"the column starts {width:g} m wide", (0.02, 0.97), xycoords="axes fraction",
                 va="top", fontsize=7, color="0.35")
     ax.set_title("Oil slick diameter in the gravity-inertial phase")
     (differences if differences is not None else ax).set_xlabel("time $t$ (s)")
