@@ -179,6 +179,11 @@ def fronts(result: Result, window: tuple[float, float] = FIT_WINDOW) -> list[Fro
     return out
 
 
+def table_cell(value: float | None, digits: int = 3) -> str:
+    """A number for a Markdown table of a study, "-" for one not measured (None or NaN)."""
+    return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+
 def value_at(result: Result, factor: float, series: str = "extent") -> float:
     """The run's extent (or D) at `factor` t_f, m."""
     spill = spill_of(result)

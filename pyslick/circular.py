@@ -26,7 +26,8 @@ import numpy as np
 from . import fay, shallow_water
 from .case import Case
 from . import analysis, study
-from .analysis import Fit, fronts, observed_order, plot_profile_against, richardson, spill_of
+from .analysis import (Fit, fronts, observed_order, plot_profile_against, richardson,
+                       spill_of, table_cell)
 from .result import Result, load_result, read_snapshot
 from .study import Run, Study
 
@@ -343,10 +344,6 @@ def oil_volume(result: Result) -> tuple[float, float, float]:
 
 # ---- The section of docs/validation.md. ----
 
-def _cell(value: float | None, digits: int = 3) -> str:
-    return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
-
-
 def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C901
     """The circular slick's section of docs/validation.md from its runs."""
     base = results["circular-dx0.02"] if "circular-dx0.02" in results else next(iter(results.values()))
@@ -379,7 +376,7 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
         r = results[name]
         lines.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | {r.status} | "
                      f"{reached(r):.2f} | "
-                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in TABLE_TIMES) + " |")
+                     + " | ".join(table_cell(value_at(r, t, "diameter")) for t in TABLE_TIMES) + " |")
     nominal = 2 * fay.coefficient("gravity_inertial") * (spill.reduced * spill.volume
                                                          * spill.t_f**2) ** 0.25
     lines += ["| Fay, k1 = 1.14 | | | | " + " | ".join(f"{v:.3f}" for v in fay_row) + " |", "",
@@ -411,7 +408,7 @@ def section(results: dict[str, Result], figures: Path) -> list[str]:  # noqa: C9
             similar = axisymmetric_k1(fr) if math.isfinite(fr) else float("nan")
             lines.append(f"| {name} | {f.window[0]:g}-{f.window[1]:.2f} | {f.exponent_extent:.3f}, "
                          f"{f.exponent_diameter:.3f} | {f.k1_extent:.3f}, {f.k1_diameter:.3f} | "
-                         f"{_cell(fr)} ({count}) | {_cell(similar)} | "
+                         f"{table_cell(fr)} ({count}) | {table_cell(similar)} | "
                          f"{100 * (f.k1_extent / similar - 1):+.1f} % |")
     lines += _layer_in_particles(results)
     model_froude = _model_froude(results)
@@ -595,7 +592,7 @@ def _convergence(results: dict[str, Result]) -> list[str]:
             e = extents[t]
             change = "-" if k == 0 or e[k] is None or e[k - 1] is None \
                 else f"{100 * (e[k] / e[k - 1] - 1):+.1f} %"
-            cells.append(f"{_cell(e[k])} | {change}")
+            cells.append(f"{table_cell(e[k])} | {change}")
         lines.append(f"| {name} | {r.summary['case_values']['particle_spacing']:g} | "
                      f"{reached(r):.2f} | " + " | ".join(cells) + " |")
     lines.append("")
@@ -661,10 +658,10 @@ def _axis(results: dict[str, Result]) -> list[str]:
         for row in axis_rows(results[name]):
             lines.append(f"| {name} | {row.time:.2f} | {row.speed_axis:.3f} | {row.speed_bulk:.3f} | "
                          f"{100 * row.density_axis:.2f} % | {100 * row.density_bulk:.2f} % | "
-                         f"{row.oil_depth_axis:.2f} | {_cell(row.sum_oil, 2)} | "
-                         f"{_cell(row.sum_oil_high, 2)} | {_cell(row.sum_water_high, 2)} | "
-                         f"{_cell(row.vz_water_axis)} | {_cell(row.vz_water_bulk)} | "
-                         f"{_cell(row.pressure_water_axis, 0)} |")
+                         f"{row.oil_depth_axis:.2f} | {table_cell(row.sum_oil, 2)} | "
+                         f"{table_cell(row.sum_oil_high, 2)} | {table_cell(row.sum_water_high, 2)} | "
+                         f"{table_cell(row.vz_water_axis)} | {table_cell(row.vz_water_bulk)} | "
+                         f"{table_cell(row.pressure_water_axis, 0)} |")
     return lines + [""]
 
 
@@ -702,7 +699,7 @@ def _domain(results: dict[str, Result]) -> list[str]:
         r = results[name]
         short, whole = fit(r, SHORT_WINDOW), fit(r, WINDOW)
         lines.append(f"| {name} | {r.status} | {reached(r):.2f} | "
-                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in late)
+                     + " | ".join(table_cell(value_at(r, t, "diameter")) for t in late)
                      + f" | {short.exponent_diameter:.3f} | {whole.exponent_diameter:.3f} | "
                        f"{whole.k1_diameter:.3f} |")
     return lines + [""]
@@ -727,8 +724,8 @@ def _stiffness(results: dict[str, Result]) -> list[str]:
         c0 = math.sqrt(values["eos_gamma"] * values["eos_b"] / values["water_density"])
         f = fit(r, WINDOW)
         lines.append(f"| {name} | {values['eos_b']:g} | {c0:.1f} | {reached(r):.2f} | "
-                     + " | ".join(_cell(value_at(r, t)) for t in times) + " | "
-                     + " | ".join(_cell(value_at(r, t, "diameter")) for t in times)
+                     + " | ".join(table_cell(value_at(r, t)) for t in times) + " | "
+                     + " | ".join(table_cell(value_at(r, t, "diameter")) for t in times)
                      + f" | {f.exponent_extent:.3f}, {f.exponent_diameter:.3f} |")
     return lines + [""]
 
@@ -740,7 +737,7 @@ def _shape(results: dict[str, Result], figures: Path, froudes: dict[str, float])
     misfit = shape_misfit(r)
     lines = ["## The thickness profile", "",
              f"h(r) of {name} against the similarity shape h/h_N = 1 - Fr^2/2 + (Fr^2/2)(r/l)^2 "
-             f"at the run's mean Fr = {_cell(fr)} (h_N each profile's own head): the rms of "
+             f"at the run's mean Fr = {table_cell(fr)} (h_N each profile's own head): the rms of "
              "the difference over 0.1 < r/l < 0.8.", "",
              "| t / t_f | rms of h/h_N - shape |", "|---|---|"]
     lines += [f"| {t:.2f} | {m:.3f} |" for t, m in misfit]

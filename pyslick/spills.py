@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import fit, fronts, spill_of, value_at
+from .analysis import fit, fronts, spill_of, table_cell, value_at
 from .result import Result
 from .study import Run, Study, run_all
 
@@ -87,10 +87,6 @@ def spread(values: list[float]) -> float:
     return (max(finite) - min(finite)) / float(np.mean(finite)) if len(finite) > 1 else float("nan")
 
 
-def _cell(value: float, digits: int = 3) -> str:
-    return f"{value:.{digits}f}" if np.isfinite(value) else "-"
-
-
 def document(results: dict[str, Result], figures: Path) -> list[str]:
     """The study's section of docs/validation.md, its figure into `figures`."""
     lines = [
@@ -117,9 +113,9 @@ def document(results: dict[str, Result], figures: Path) -> list[str]:
             m = table[name] = measures(results[name])
             stopped = "" if results[name].status == "completed" else f" ({results[name].status})"
             lines.append(f"| {oil:g} | {height:g} | {n:g} | {m['mach']:.3f} | {m['eos_b']:.0f} | "
-                         f"{m['reached']:.2f}{stopped} | {_cell(m['diameter_1'])} | "
-                         f"{_cell(m['extent_1'])} | {_cell(m['extent_5'])} | "
-                         f"{_cell(m['exponent'])} | {_cell(m['k1'])} | {_cell(m['froude'])} |")
+                         f"{m['reached']:.2f}{stopped} | {table_cell(m['diameter_1'])} | "
+                         f"{table_cell(m['extent_1'])} | {table_cell(m['extent_5'])} | "
+                         f"{table_cell(m['exponent'])} | {table_cell(m['k1'])} | {table_cell(m['froude'])} |")
     lines += ["", "The spread across the spills at each resolution, (largest - smallest) / "
               "mean, of all of them, of the paper's oil in its three columns, and of the "
               "oils in the 1 m column (the target: within 5 % at the finest, shrinking with "
