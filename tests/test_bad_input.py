@@ -36,6 +36,8 @@ BAD_CASES = [
      ["&sph", "interface_diffusion", "0 <= interface_diffusion <= 1", "2.0"]),
     ("hydrostatic_split_without_water", "&sph hydrostatic_split = 0.3 /", 5,
      ["&sph", "hydrostatic_split", "water = 'moving' only", "no water to split"]),
+    ("split_in_h0_without_water", "&sph hydrostatic_split_in_h0 = 0.3 /", 5,
+     ["&sph", "hydrostatic_split_in_h0", "water = 'moving' only"]),
     ("negative_hydrostatic_split",
      "&scene water = 'moving' / &sph hydrostatic_split = -0.3 /", 5,
      ["&sph", "hydrostatic_split", ">= 0", "-0.3"]),

@@ -1,7 +1,7 @@
 """The moving water's numerics in the flow's own scales (slick_case's scaled_eos_b): the
 sound speed from the buoyancy velocity sqrt(Delta g h0) and the Mach number, raised where
-the water at rest would be compressed past max_compression; the tank and the end time
-from the column. Each value against its formula, computed here independently."""
+the water at rest would be compressed past max_compression; the tank, the hydrostatic
+split's depth and the end time from the column. Each value against its formula, computed here independently."""
 
 from __future__ import annotations
 
@@ -59,6 +59,14 @@ def test_another_column_scales_the_tank_depth_and_end(tmp_path):
     # The buoyancy velocity grows as sqrt(h0), and so would c0; at 6 m the water's
     # compression bounds it.
     assert _compression(case["sph"]["eos_b"], 6.0) <= 0.15 * (1 + 1e-12)
+    # The hydrostatic split reaches 0.3 column heights under the water level.
+    assert case["sph"]["hydrostatic_split"] == pytest.approx(0.6, rel=1e-12)
+
+
+def test_a_stated_split_is_kept_and_the_rigid_plane_has_none(tmp_path):
+    stated = (CASES / "floating.nml").read_text().replace("&sph\n", "&sph\n  hydrostatic_split = 0.2\n")
+    assert effective_case(write_case(tmp_path, stated))["sph"]["hydrostatic_split"] == 0.2
+    assert effective_case(CASES / "cr092.nml")["sph"]["hydrostatic_split"] == 0.0
 
 
 def test_a_stated_b_and_the_paper_scene_keep_their_values(tmp_path):
