@@ -20,7 +20,7 @@ module slick_equations
                           interaction_axis, partner_receives, phase_acting_as
   use slick_particles, only: particle_set
   use slick_neighbours, only: pair_list
-  use slick_level_coupling, only: level_coupling, couple_levels
+  use slick_level_coupling, only: level_coupling, couple_levels, couple_nowhere
   use slick_pair_loops, only: pair_loop_of, run_pair_loop, shepard_sums, pair_field_count, &
                               pair_sum_count, field_mass, field_density, field_sound_speed, &
                               field_pressure, field_pressure_over_rho2, field_rest_pressure, &
@@ -265,9 +265,10 @@ contains
       end if
     end do
 
-    if (model%levels > 1) &
-      call couple_levels(rates%coupling, pairs, particles%level, n, rates%volume, &
-                         particles%density, rates%fields(field_pressure_over_rho2, :), &
+    if (model%coupling_scope /= couple_nowhere) &
+      call couple_levels(rates%coupling, model%coupling_scope, pairs, particles%level, n, &
+                         rates%volume, particles%density, &
+                         rates%fields(field_pressure_over_rho2, :), &
                          model%uncoupled_surface, particles%smoothing_length, &
                          rates%sums(sum_pressure:sum_pressure + dims - 1, :))
 

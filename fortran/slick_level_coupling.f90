@@ -15,11 +15,17 @@
 !> consistent operators alike). It is not antisymmetric in the pair: the momentum it
 !> adds is measured (docs/validation.md).
 !>
-!> With the layer criterion (`uncoupled_surface`), particles at a free surface are left
-!> as they are: their partners' first moment |E_a| h_a is about 0.6 in a lattice's
-!> surface row (the support cut off), 0.05-0.12 where two lattices meet inside the fluid,
-!> and above `surface_moment` the sum's response is the surface's own. Its split layer
-!> is the free surface: coupled there, the split nose of the floating slick at dx = 0.08
+!> The same response, taken out of every moving particle's sum (`couple_everywhere`, &sph
+!> pressure_reference = 'local_mean'), is what lets a heavy oil spread: on particles in
+!> flow E_a is not zero inside the fluid either, and the background pressure times it
+!> holds the particles in place like a solid's yield, against a driving pressure Delta
+!> rho_w g h that is small beside it (docs/notes/2026-12-22-scales.md).
+!>
+!> With the layer criterion or everywhere (`uncoupled_surface`), particles at a free
+!> surface are left as they are: their partners' first moment |E_a| h_a is about 0.6 in a
+!> lattice's surface row (the support cut off), 0.05-0.12 where two lattices meet inside
+!> the fluid, and above `surface_moment` the sum's response is the surface's own. The
+!> layer criterion's split layer is the free surface: coupled there, the split nose of the floating slick at dx = 0.08
 !> m lost its surface pressure and the run stopped at 1.0 s. The bands by depth meet
 !> a free surface only where water rises through one, and couple it: left out, the
 !> floating slick's front's Froude number fell 10 % (docs/notes/2026-12-22-levels.md).
@@ -34,6 +40,10 @@ module slick_level_coupling
   implicit none
   private
   public :: level_coupling, couple_levels
+  public :: couple_nowhere, couple_across_levels, couple_everywhere
+
+  !> The coupling's scopes: which moving particles it couples.
+  integer, parameter :: couple_nowhere = 0, couple_across_levels = 1, couple_everywhere = 2
 
   !> |E_a| h_a above which a particle's support is cut off by a free surface.
   real(hp), parameter :: surface_moment = 0.25_hp
@@ -62,9 +72,10 @@ contains
   !> with `uncoupled_surface`, particles at a free surface are not (the module's head).
   !> Inside a parallel region: each coupled particle sums its own pairs in their order,
   !> so any thread count gives the same bits.
-  subroutine couple_levels(coupling, pairs, level, moving, volume, density, p_rho2, &
+  subroutine couple_levels(coupling, scope, pairs, level, moving, volume, density, p_rho2, &
                            uncoupled_surface, smoothing_length, pressure_force)
     type(level_coupling), intent(inout) :: coupling
+    integer, intent(in) :: scope
     type(pair_list), intent(in) :: pairs
     integer, intent(in) :: level(:), moving
     real(wp), intent(in) :: volume(:), density(:), p_rho2(:), smoothing_length(:)
@@ -73,7 +84,8 @@ contains
     integer :: c, e, k, a, b
     real(hp) :: zeroth(dims), mean(2)
     !$omp single
-    if (coupling%built_at /= pairs%builds) call find_coupled(coupling, pairs, level, moving)
+    if (coupling%built_at /= pairs%builds) call find_coupled(coupling, scope, pairs, level, &
+                                                            moving)
     !$omp end single
     !$omp do schedule(static)
     do c = 1, size(coupling%particle)
@@ -96,10 +108,11 @@ contains
     !$omp end do
   end subroutine couple_levels
 
-  !> The moving particles with a partner of another level, in index order, and each
-  !> one's pairs in the order of the blocks.
-  subroutine find_coupled(coupling, pairs, level, moving)
+  !> The moving particles the scope couples (with a partner of another level, or with any
+  !> partner), in index order, and each one's pairs in the order of the blocks.
+  subroutine find_coupled(coupling, scope, pairs, level, moving)
     type(level_coupling), intent(inout) :: coupling
+    integer, intent(in) :: scope
     type(pair_list), intent(in) :: pairs
     integer, intent(in) :: level(:), moving
     ! Allocated, not automatic: this runs on whichever thread takes the single, whose
@@ -115,7 +128,7 @@ contains
         do k = 1, block%count
           a = block%i(k)
           b = block%j(k)
-          if (level(a) == level(b)) cycle
+          if (scope == couple_across_levels .and. level(a) == level(b)) cycle
           if (a <= moving) coupled(a) = .true.
           if (b <= moving) coupled(b) = .true.
         end do

@@ -4,6 +4,7 @@ module slick_model
   use slick_kinds, only: dp, wp, dims
   use slick_hydrostatic_split, only: rest_column
   use slick_geometry, only: geometry_planar
+  use slick_level_coupling, only: couple_nowhere
   implicit none
   private
   public :: sph_model
@@ -23,11 +24,15 @@ module slick_model
     !> The hydrostatic split (&sph hydrostatic_split): the water's rest state, tabulated in
     !> depth; its depth 0 = none.
     type(rest_column) :: split
-    !> Levels of resolution of the water (slick_refinement); with more than one the
-    !> pressure sum is coupled across them (slick_level_coupling).
+    !> Levels of resolution of the water (slick_refinement).
     integer :: levels = 1
-    !> Whether the coupling leaves out particles at a free surface (the layer criterion's:
-    !> its split layer is the free surface; slick_level_coupling).
+    !> Which particles' pressure sums lose their response to the mean pressure around them
+    !> (slick_level_coupling's scopes): none, those with a partner of another level (more
+    !> than one level), or every one (&sph pressure_reference = 'local_mean').
+    integer :: coupling_scope = couple_nowhere
+    !> Whether the coupling leaves out particles at a free surface (the layer criterion's
+    !> split layer is the free surface, and a particle there is held by its surface's own
+    !> response; slick_level_coupling).
     logical :: uncoupled_surface = .false.
     logical :: cspm_gradient = .true.         !< divide the pressure term by the moments
     logical :: laminar_viscosity = .true.     !< the viscous term of Eq. 2

@@ -15,6 +15,7 @@ module slick_scene
   use slick_kernels, only: kernel_id, kernel_support_factor, lattice_moment
   use slick_hydrostatic_split, only: split_water, tabulate_rest_column
   use slick_refinement, only: level_map, level_spacing, target_level
+  use slick_level_coupling, only: couple_across_levels, couple_everywhere
   implicit none
   private
   public :: build_model, build_phases, build_particles, build_planes, lattice_counts
@@ -43,7 +44,10 @@ contains
       split_water_of(case, phases), water_level(case), &
       -(wall_layers(case) + 1) * bottom_spacing(case))
     model%levels = scene_levels(case)
-    model%uncoupled_surface = case%scene%layer_particles > 0
+    if (model%levels > 1) model%coupling_scope = couple_across_levels
+    if (case%sph%pressure_reference == 'local_mean') model%coupling_scope = couple_everywhere
+    model%uncoupled_surface = case%scene%layer_particles > 0 &
+      .or. case%sph%pressure_reference == 'local_mean'
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))
