@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
-from conftest import CASES, write_case
+from conftest import CASES, run_executable, write_case
 from pyslick.case import effective_case
 
 GAMMA, G, RHO_W = 7.0, 9.81, 1000.0
@@ -92,3 +93,36 @@ def test_the_spills_study_changes_only_the_oil_the_column_and_its_resolution():
         assert changes["column_height"] / changes["particle_spacing"] in spills.RESOLUTIONS
     assert spills.spread([1.0, 1.1, float("nan")]) == pytest.approx(0.1 / 1.05, rel=1e-14)
     assert math.isnan(spills.spread([1.0]))
+
+
+#: A deep tank at rest: 0.2 m of oil 980 on 3 m of moving water, 1 m wide, the floating
+#: slick's numerics (B from the compression's bound).
+TANK_AT_REST = """
+&scene tank_length = 1.0, column_width = 1.0, column_height = 0.2, water = 'moving',
+  water_depth = 3.0, particle_spacing = 0.04 /
+&fluid oil_density = 980.0 /
+&sph pressure_gradient = 'symmetric', renormalise_every = 0, density_diffusion = 0.1,
+  av_alpha = 0.02, hydrostatic_split = {split} /
+&time time_step = 0.0, cfl_number = 0.1, end_time = 3.0 /
+&output series_every = 1000, progress = .false., run_name = '{name}' /
+"""
+
+
+@pytest.mark.slow
+def test_the_hydrostatic_split_halves_the_motion_of_a_deep_tank_at_rest(executable, tmp_path):
+    # Why cases/floating.nml takes the split (docs/notes/2026-12-22-scales.md): the
+    # water at rest under a heavy oil moves at 0.028 m/s rms without it and 0.013-0.014
+    # m/s with it, against the heavy oil's buoyancy velocity of 0.2-0.44 m/s.
+    import pyslick
+
+    rms = {}
+    for split in (0.0, 0.3):
+        name = f"split{split:g}"
+        case = write_case(tmp_path, TANK_AT_REST.format(split=split, name=name), f"{name}.nml")
+        completed = run_executable(executable, case, tmp_path)
+        assert completed.returncode == 0, completed.stderr
+        p = pyslick.load_result(tmp_path / "runs" / name).particles
+        water = (p["fixed"] == 0) & (p["phase"] == 2)
+        rms[split] = float(np.sqrt(np.mean(p["vx"][water] ** 2 + p["vy"][water] ** 2)))
+    assert rms[0.3] < 0.6 * rms[0.0]
+    assert rms[0.3] < 0.02
