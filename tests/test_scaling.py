@@ -1,7 +1,7 @@
 """The moving water's numerics in the flow's own scales (slick_case's scaled_eos_b): the
 sound speed from the buoyancy velocity sqrt(Delta g h0) and the Mach number, raised where
-the water at rest would be compressed past max_compression; the tank, the hydrostatic
-split's depth and the end time from the column. Each value against its formula, computed here independently."""
+the water at rest would be compressed past max_compression; the tank and the end time
+from the column, the hydrostatic split's depth from the particle spacing. Each value against its formula, computed here independently."""
 
 from __future__ import annotations
 
@@ -60,8 +60,8 @@ def test_another_column_scales_the_tank_depth_and_end(tmp_path):
     # The buoyancy velocity grows as sqrt(h0), and so would c0; at 6 m the water's
     # compression bounds it.
     assert _compression(case["sph"]["eos_b"], 6.0) <= 0.15 * (1 + 1e-12)
-    # The hydrostatic split reaches 0.3 column heights under the water level.
-    assert case["sph"]["hydrostatic_split"] == pytest.approx(0.6, rel=1e-12)
+    # The hydrostatic split reaches 3 particle spacings under the water level.
+    assert case["sph"]["hydrostatic_split"] == pytest.approx(0.12, rel=1e-12)
 
 
 def test_a_stated_split_is_kept_and_the_rigid_plane_has_none(tmp_path):
@@ -109,14 +109,15 @@ TANK_AT_REST = """
 
 
 @pytest.mark.slow
-def test_the_hydrostatic_split_halves_the_motion_of_a_deep_tank_at_rest(executable, tmp_path):
-    # Why cases/floating.nml takes the split (docs/notes/2026-12-22-scales.md): the
-    # water at rest under a heavy oil moves at 0.028 m/s rms without it and 0.013-0.014
-    # m/s with it, against the heavy oil's buoyancy velocity of 0.2-0.44 m/s.
+def test_a_thinner_hydrostatic_split_settles_a_deep_tank_at_rest(executable, tmp_path):
+    # Why cases/floating.nml takes the split at 3 dx (docs/notes/2026-12-22-scales.md):
+    # the pressure the sums keep below the split, rho g 2D/3, stirs water at rest. With
+    # none the water moves at 0.028 m/s rms, with D = 0.3 m at 0.014 and with D = 3 dx =
+    # 0.12 m at 0.0034, against the heavy oil's buoyancy velocity of 0.2-0.44 m/s.
     import pyslick
 
     rms = {}
-    for split in (0.0, 0.3):
+    for split in (0.0, 0.3, 0.12):
         name = f"split{split:g}"
         case = write_case(tmp_path, TANK_AT_REST.format(split=split, name=name), f"{name}.nml")
         completed = run_executable(executable, case, tmp_path)
@@ -125,4 +126,5 @@ def test_the_hydrostatic_split_halves_the_motion_of_a_deep_tank_at_rest(executab
         water = (p["fixed"] == 0) & (p["phase"] == 2)
         rms[split] = float(np.sqrt(np.mean(p["vx"][water] ** 2 + p["vy"][water] ** 2)))
     assert rms[0.3] < 0.6 * rms[0.0]
-    assert rms[0.3] < 0.02
+    assert rms[0.12] < 0.4 * rms[0.3]
+    assert rms[0.12] < 0.005
