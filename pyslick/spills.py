@@ -98,7 +98,8 @@ def document(results: dict[str, Result], figures: Path) -> list[str]:
         "threshold (h0/50), the time step (CFL) and the sound speed follow from the column "
         "and the oil (c0 = sqrt(Delta g h0) / 0.1, raised where the water at rest would be "
         "compressed more than 15 % at the bottom: the heavy oils' effective Mach number "
-        f"is lower). k1 and the exponent of the extent's half-length over "
+        "is lower), and the hydrostatic split's depth (3 dx) from the particle spacing. "
+        f"k1 and the exponent of the extent's half-length over "
         f"{WINDOW[0]:g}-{WINDOW[1]:g} t_f, the front's Froude number its mean over the "
         "same window (pyslick.analysis).", "",
         "| oil (kg/m3) | h0 (m) | N | effective Mach | B (Pa) | reached (t_f) | "
