@@ -129,7 +129,7 @@ def document(results: dict[str, Result], figures: Path) -> list[str]:
         for group, members in groups.items():
             rows = [table[run_name(oil, height, n)] for oil, height in members
                     if run_name(oil, height, n) in table]
-            if rows:
+            if len(rows) > 1:
                 lines.append(f"| {n:g} | {group} ({len(rows)}) | " + " | ".join(
                     f"{100 * spread([r[key] for r in rows]):.1f} %"
                     for key in ("extent_1", "extent_5", "k1", "froude")) + " |")
