@@ -16,19 +16,21 @@
 !> adds is measured (docs/validation.md).
 !>
 !> The same response, taken out of every moving particle's sum (`couple_everywhere`, &sph
-!> pressure_reference = 'local_mean'), is what lets a heavy oil spread: on particles in
-!> flow E_a is not zero inside the fluid either, and the background pressure times it
-!> holds the particles in place like a solid's yield, against a driving pressure Delta
-!> rho_w g h that is small beside it (docs/notes/2026-12-22-scales.md).
+!> pressure_reference = 'local_mean', experimental): on particles in flow E_a is not zero
+!> inside the fluid either, and the background pressure times it holds the particles in
+!> place like a solid's yield, against a heavy oil's small driving pressure Delta rho_w
+!> g h. Taken out, the heavy oil spreads, but water at rest is stirred, since the same
+!> response keeps the particles ordered (docs/notes/2026-12-22-scales.md).
 !>
 !> With the layer criterion or everywhere (`uncoupled_surface`), particles at a free
 !> surface are left as they are: their partners' first moment |E_a| h_a is about 0.6 in a
 !> lattice's surface row (the support cut off), 0.05-0.12 where two lattices meet inside
 !> the fluid, and above `surface_moment` the sum's response is the surface's own. The
-!> layer criterion's split layer is the free surface: coupled there, the split nose of the floating slick at dx = 0.08
-!> m lost its surface pressure and the run stopped at 1.0 s. The bands by depth meet
-!> a free surface only where water rises through one, and couple it: left out, the
-!> floating slick's front's Froude number fell 10 % (docs/notes/2026-12-22-levels.md).
+!> layer criterion's split layer is the free surface: coupled there, the split nose of
+!> the floating slick at dx = 0.08 m lost its surface pressure and the run stopped at
+!> 1.0 s. The bands by depth meet a free surface only where water rises through one, and
+!> couple it: left out, the floating slick's front's Froude number fell 10 %
+!> (docs/notes/2026-12-22-levels.md).
 !>
 !> The particles and their pairs are found at each build of the neighbour list; each
 !> such particle then sums its own pairs in a fixed order, so any thread count gives the

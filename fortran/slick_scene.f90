@@ -47,7 +47,7 @@ contains
     if (model%levels > 1) model%coupling_scope = couple_across_levels
     if (case%sph%pressure_reference == 'local_mean') model%coupling_scope = couple_everywhere
     model%uncoupled_surface = case%scene%layer_particles > 0 &
-      .or. case%sph%pressure_reference == 'local_mean'
+      .or. model%coupling_scope == couple_everywhere
     model%cspm_gradient = case%sph%pressure_gradient == 'cspm'
     model%laminar_viscosity = case%sph%laminar_viscosity .and. (case%fluid%oil_viscosity > 0.0_dp &
       .or. (case%scene%water == 'moving' .and. case%fluid%water_viscosity > 0.0_dp))

@@ -179,6 +179,15 @@ def fronts(result: Result, window: tuple[float, float] = FIT_WINDOW) -> list[Fro
     return out
 
 
+def case_value_in_words(results: dict[str, Result], name: str, unit: str, form: str,
+                        before: float | None = None) -> str:
+    """A case variable of a study's runs in words: its one value, or the values they have
+    (`before`: its value in runs from before the variable existed)."""
+    values = sorted({float(r.summary["case_values"].get(name, before))
+                     for r in results.values()})
+    return f" {unit}, ".join(format(v, form) for v in values) + f" {unit}"
+
+
 def table_cell(value: float | None, digits: int = 3) -> str:
     """A number for a Markdown table of a study, "-" for one not measured (None or NaN)."""
     return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import fit, fronts, spill_of, table_cell, value_at
+from .analysis import case_value_in_words, fit, fronts, spill_of, table_cell, value_at
 from .result import Result
 from .study import Run, Study, run_all
 
@@ -98,7 +98,9 @@ def document(results: dict[str, Result], figures: Path) -> list[str]:
         "threshold (h0/50), the time step (CFL) and the sound speed follow from the column "
         "and the oil (c0 = sqrt(Delta g h0) / 0.1, raised where the water at rest would be "
         "compressed more than 15 % at the bottom: the heavy oils' effective Mach number "
-        "is lower), and the hydrostatic split's depth (3 dx) from the particle spacing. "
+        "is lower), and the hydrostatic split's depth "
+        f"({case_value_in_words(results, 'hydrostatic_split_in_dx', 'dx', 'g', 0.0)}) "
+        "from the particle spacing. "
         f"k1 and the exponent of the extent's half-length over "
         f"{WINDOW[0]:g}-{WINDOW[1]:g} t_f, the front's Froude number its mean over the "
         "same window (pyslick.analysis).", "",

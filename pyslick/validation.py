@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import (FIT_WINDOW, Fit, Front, Spill, fay_axisymmetric, fay_planar, fit,
-                       fronts, observed_order, planar_k1, plot_profile_against, richardson,
+from .analysis import (FIT_WINDOW, Fit, Front, Spill, case_value_in_words, fay_axisymmetric,
+                       fay_planar, fit, fronts, observed_order, planar_k1, plot_profile_against, richardson,
                        shallow_water_of, shallow_water_table, similarity_shape, spacing_for,
                        spill_of, time_against_error, value_at)
 from .result import Result
@@ -96,20 +96,6 @@ def _document(results: dict[str, Result], figures: Path) -> list[str]:
             + _convergence(results) + _others(results) + _conservation(results))
 
 
-def _b_of(results: dict[str, Result]) -> str:
-    """The Tait B of the runs, in words: one value, or the values they have."""
-    values = sorted({float(r.summary["case_values"]["eos_b"]) for r in results.values()})
-    return " Pa, ".join(f"{b:.0f}" for b in values) + " Pa"
-
-
-def _split_of(results: dict[str, Result]) -> str:
-    """The hydrostatic split's depth of the runs, in words (runs from before the case
-    variable existed had none)."""
-    values = sorted({float(r.summary["case_values"].get("hydrostatic_split", 0.0))
-                     for r in results.values()})
-    return " m, ".join(f"{d:g}" for d in values) + " m"
-
-
 def _spreading(results: dict[str, Result], spill: Spill, main_fit: Fit) -> list[str]:
     """The section's opening and D and the extent against Fay's laws."""
     lines = [
@@ -123,8 +109,10 @@ def _spreading(results: dict[str, Result], spill: Spill, main_fit: Fit) -> list[
         "against a symmetry plane at its axis (docs/model.md gives every equation and "
         f"setting). t_f = {spill.t_f:.4f} s (Eq. 10), g' = g (rho_w - rho_o)/rho_w = "
         f"{spill.reduced:.4f} m/s2, the slick's area A = {spill.area:.4f} m2 per m; the "
-        f"Tait B of its runs {_b_of(results)}, their hydrostatic split's depth "
-        f"{_split_of(results)}. Fay's "
+        f"Tait B of its runs {case_value_in_words(results, 'eos_b', 'Pa', '.0f')}, their "
+        "hydrostatic split's depth "
+        f"{case_value_in_words(results, 'hydrostatic_split', 'm', 'g', 0.0)}. "
+        "Fay's "
         "laws are late-time asymptotes, so they are compared over "
         f"{FIT_WINDOW[0]:g}-{FIT_WINDOW[1]:g} t_f: the exponent of the half-length l = D/2 "
         "against t, and k1 of l = k1 (g' A t^2)^(1/3) by least squares. The extent is the "
