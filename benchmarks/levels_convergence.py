@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import levels  # noqa: E402
-from pyslick import analysis  # noqa: E402
+from pyslick.convergence import grid_convergence  # noqa: E402
 
 
 def main() -> None:
@@ -68,13 +68,17 @@ def main() -> None:
             continue
         changes = [f"{(b / a - 1) * 100:+.1f} %" for a, b in zip(values, values[1:])]
         order = richardson = None
-        # The order where the two changes have one sign (monotone); Richardson's value only
-        # where that order is at least 1/2 (below it the runs are not near their limit).
-        if len(values) == 3 and (values[1] - values[0]) * (values[2] - values[1]) > 0:
-            order = analysis.observed_order(*values)
-            if order >= 0.5:
-                richardson = analysis.richardson(*values)
-            table["orders"][name] = {"order": order, "richardson": richardson}
+        # Celik et al.'s order where the ladder converges monotonically; its extrapolated
+        # value only where that order is at least 1/2 (below it the runs are not near
+        # their limit).
+        if len(values) == 3:
+            ladder = grid_convergence([r["dx_m"] for r in runs], values)
+            if ladder.extrapolated is not None:
+                order = ladder.order
+                if order >= 0.5:
+                    richardson = ladder.extrapolated
+            table["orders"][name] = {"order": order, "richardson": richardson,
+                                     "verdict": ladder.verdict}
         print(f"| {name} | " + " | ".join(f"{v:.4f}" for v in values) + f" | "
               f"{', '.join(changes)} | {'' if order is None else f'{order:.2f}'} | "
               f"{'' if richardson is None else f'{richardson:.4f}'} |")

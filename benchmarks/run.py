@@ -27,6 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import pyslick  # noqa: E402  (the editable install; rebuilds ./build when needed)
 from pyslick import analysis  # noqa: E402
+from pyslick.convergence import grid_convergence  # noqa: E402
 
 # SLICK_SPH names another build of the executable (a frozen copy, say).
 EXECUTABLE = Path(os.environ.get("SLICK_SPH", ROOT / "build" / "slick_sph"))
@@ -171,12 +172,12 @@ def extrapolation(measures: dict, dxs: list) -> list[str]:
              "predicted loop (s) |", "|---|---|---|---|---|---|"]
     for index, label in enumerate(("D(t_f)", "D99", "D90")):
         values = [measures[r["name"]][index] for r in runs]
-        if (values[1] - values[0]) * (values[2] - values[1]) <= 0:
-            lines.append(f"| {label} | not monotone | - | - | - | - |")
+        c = grid_convergence([r["overrides"]["particle_spacing"] for r in runs], values)
+        if c.extrapolated is None or not c.extrapolated_error:
+            lines.append(f"| {label} | {c.verdict} | - | - | - | - |")
             continue
-        order = analysis.observed_order(*values)
-        limit = analysis.richardson(*values)
-        needed = analysis.spacing_for(0.01, *values, spacing=spacing)
+        order, limit = c.order, c.extrapolated
+        needed = spacing * (0.01 / c.extrapolated_error) ** (1 / order)
         cost = runs[-1]["loop_time"] * (spacing / needed) ** 3
         lines.append(f"| {label} | {order:.2f} | {limit:.3f} | "
                      f"{100 * abs(values[-1] - limit) / limit:.1f} % | {needed:.2g} | "

@@ -7,12 +7,14 @@ The public surface::
     result.diameter[-1], result.fay_diameter_final, result.plot()
     pyslick.load_result("runs/cr092")                 # a stored run
     pyslick.fay                                       # Fay's spreading laws
+    pyslick.converge("cases/cr092.nml", [0.04, 0.02, 0.01])  # the answer +- its GCI
 """
 
 from . import fay
 from .case import Case, case_variables
 from .errors import (CaseError, OutputError, PyslickError, RunInterrupted, SimulationError,
                      UnfinishedRunError)
+from .ladder import converge
 from .result import Result, load_result
 from .runner import run
 
@@ -26,6 +28,7 @@ __all__ = [
     "SimulationError",
     "UnfinishedRunError",
     "case_variables",
+    "converge",
     "fay",
     "load_result",
     "run",

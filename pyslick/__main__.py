@@ -231,11 +231,15 @@ def command_handoff(args: argparse.Namespace) -> int:
 
 def command_converge(args: argparse.Namespace) -> int:
     """The case at several spacings: each quantity's converged value and error bar."""
-    from .ladder import converge
+    from .ladder import converge, plan
 
+    plan(args.case, args.spacings, args.end_time_in_t_f, args.quantities, args.target_error,
+         **_overrides(args.set))
     with _stage(f"{args.case} at dx = {', '.join(f'{s:g}' for s in args.spacings)} m"):
         ladder = converge(args.case, args.spacings, output_root=args.output_root,
                           workers=args.workers, end_time_in_t_f=args.end_time_in_t_f,
+                          quantities=args.quantities, target_error=args.target_error,
+                          scheduler=args.scheduler, progress=not args.quiet,
                           **_overrides(args.set))
     print((ladder.directory / "convergence.md").read_text())
     print(f"pyslick: wrote {ladder.directory / 'convergence.json'}, convergence.md, "
@@ -357,6 +361,8 @@ def parser() -> argparse.ArgumentParser:
                           "without it the document uses them only once they have finished")
     validate.set_defaults(handler=command_validate)
 
+    from .ladder import QUANTITY_FORMS
+
     converge = commands.add_parser("converge", help="run a case at several particle spacings "
                                    "and estimate each quantity's converged value and error "
                                    "(Celik et al. 2008's GCI); writes <case>-convergence/")
@@ -366,6 +372,16 @@ def parser() -> argparse.ArgumentParser:
                           "(default 0.04 0.02 0.01)")
     converge.add_argument("--end-time-in-t-f", type=float, default=None, metavar="K",
                           help="run each to K t_f (default: the case's end)")
+    converge.add_argument("--quantities", nargs="+", metavar="NAME",
+                          help="the quantities to report, the first the one the runs' "
+                          "errors and --target-error are of (default: all the runs have, "
+                          f"of {', '.join(repr(q) for q in QUANTITY_FORMS)})")
+    converge.add_argument("--target-error", type=float, metavar="FRACTION",
+                          help="predict the spacing and time loop that give the first "
+                          "quantity this relative error, e.g. 0.02")
+    converge.add_argument("--scheduler", metavar="ADDRESS",
+                          help="run on an existing Dask cluster, e.g. tcp://127.0.0.1:8786")
+    converge.add_argument("--quiet", action="store_true", help="no progress lines")
     converge.add_argument("--workers", type=int, default=2,
                           help="runs at once, sharing the cores (default 2)")
     add_overrides(converge)

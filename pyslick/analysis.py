@@ -199,28 +199,6 @@ def value_at(result: Result, factor: float, series: str = "extent") -> float:
     return float(np.interp(factor * spill.t_f, result.time, getattr(result, series)))
 
 
-def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
-    """The order p of three solutions at spacings h, h/r, h/r^2: log(e1/e2) / log(r)."""
-    return math.log(abs((coarse - medium) / (medium - fine))) / math.log(ratio)
-
-
-def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
-    """The converged value that three solutions at spacings h, h/r, h/r^2 point to, if
-    their error goes as C h^p with the observed order p: fine + (fine - medium)/(r^p - 1).
-    Meaningful only when the three changes have one sign (monotone convergence)."""
-    p = observed_order(coarse, medium, fine, ratio)
-    return fine + (fine - medium) / (ratio**p - 1)
-
-
-def spacing_for(tolerance: float, coarse: float, medium: float, fine: float,
-                spacing: float, ratio: float = 2.0) -> float:
-    """The spacing whose relative error against the extrapolated value is `tolerance`, from
-    the error law C h^p through the finest solution `fine` at `spacing` (m)."""
-    p = observed_order(coarse, medium, fine, ratio)
-    converged = richardson(coarse, medium, fine, ratio)
-    return spacing * (tolerance / abs((converged - fine) / converged)) ** (1 / p)
-
-
 def fay_planar(spill: Spill, t: np.ndarray) -> np.ndarray:
     """Fay's one-dimensional law as a diameter, 2 x 1.5 (g' A t^2)^(1/3), m."""
     return 2 * fay.coefficient("gravity_inertial", axisymmetric=False) * (

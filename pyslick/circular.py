@@ -26,8 +26,9 @@ import numpy as np
 from . import fay, shallow_water
 from .case import Case
 from . import analysis, study
-from .analysis import (Fit, fronts, observed_order, plot_profile_against, richardson,
+from .analysis import (Fit, fronts, plot_profile_against,
                        spill_of, table_cell)
+from .convergence import grid_convergence
 from .result import Result, load_result, read_snapshot
 from .study import Run, Study
 
@@ -60,6 +61,9 @@ RUNS = [
     Run("circular-b8e4-dx0.02", {"particle_spacing": 0.02, "eos_b": 8.0e4}),
 ]
 RESOLUTION = ("circular-dx0.04", "circular-dx0.02", "circular-dx0.01")
+#: m, RESOLUTION's spacings, from RUNS.
+RESOLUTION_SPACINGS = tuple(run.overrides["particle_spacing"] for name in RESOLUTION
+                            for run in RUNS if run.name == name)
 OTHERS = {"circular-oil900-dx0.04": "circular-dx0.04", "circular-column0.5": "circular-dx0.04"}
 #: The domain study: the tank twice as wide (12 m in radius), against the 6 m one.
 DOMAIN = ("circular-tank12-dx0.04", "circular-dx0.04")
@@ -604,14 +608,14 @@ def _convergence(results: dict[str, Result]) -> list[str]:
             lines += [f"At {t:g} t_f: no observed order ({'; '.join(why)}).", ""]
         elif e[0] == e[1] == e[2]:
             lines += [f"At {t:g} t_f the three extents are the same.", ""]
-        elif (e[0] - e[1]) * (e[1] - e[2]) <= 0:
-            lines += [f"At {t:g} t_f the three extents do not converge monotonically: no "
-                      "observed order.", ""]
+        elif (c := grid_convergence(RESOLUTION_SPACINGS, e)).extrapolated is None:
+            lines += [f"At {t:g} t_f the three extents do not converge monotonically "
+                      f"({c.verdict}): no observed order.", ""]
         else:
-            limit, order = richardson(*e), observed_order(*e)
-            lines += [f"At {t:g} t_f: observed order {order:.2f}, Richardson's "
-                      f"value {limit:.3f} m, the finest run {100 * (e[2] / limit - 1):+.1f} % "
-                      "off it."]
+            limit, order = c.extrapolated, c.order
+            lines += [f"At {t:g} t_f: observed order {order:.2f}, extrapolated value "
+                      f"{limit:.3f} m (Celik et al. 2008; fine GCI {100 * c.gci_fine:.1f} %), "
+                      f"the finest run {100 * (e[2] / limit - 1):+.1f} % off it."]
             if order < 1:
                 lines[-1] += (" An order below one says the runs are not yet in the "
                               "asymptotic range: the value is an estimate, not a bound.")

@@ -17,9 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import (FIT_WINDOW, Fit, Front, Spill, case_value_in_words, fay_axisymmetric,
-                       fay_planar, fit, fronts, observed_order, planar_k1, plot_profile_against, richardson,
-                       shallow_water_of, shallow_water_table, similarity_shape, spacing_for,
+                       fay_planar, fit, fronts, planar_k1, plot_profile_against,
+                       shallow_water_of, shallow_water_table, similarity_shape,
                        spill_of, time_against_error, value_at)
+from .convergence import grid_convergence
 from .result import Result
 from .study import Run, Study, run_all
 
@@ -270,28 +271,32 @@ def _convergence(results: dict[str, Result]) -> list[str]:
         spacing = results[finest[-1]].summary["case_values"]["particle_spacing"]
         e = [value_at(results[n], 5) for n in finest]
         d = [value_at(results[n], 5, "diameter") for n in finest]
+        spacings = [results[n].summary["case_values"]["particle_spacing"] for n in finest]
+        extent, diameter = grid_convergence(spacings, e), grid_convergence(spacings, d)
         lines += ["", f"dx {2 * spacing:g} -> {spacing:g} changes the extent at 5 t_f by "
                   f"{100 * (e[2] / e[1] - 1):+.1f} % and D by {100 * (d[2] / d[1] - 1):+.1f} %; "
-                  f"observed orders of the three finest {observed_order(*e):.2f} (extent) and "
-                  f"{observed_order(*d):.2f} (D)."]
+                  f"the three finest (Celik et al. 2008): the extent {extent.note}; D "
+                  f"{diameter.note}."]
         if "dx0.01" not in results:
             lines[-1] += (" The dx = 0.01 m run (to 5 t_f) takes hours here and runs with "
                           "`python -m pyslick validate --long`; it resumes from its "
                           "checkpoint when stopped.")
-        if (e[1] - e[0]) * (e[2] - e[1]) > 0:
-            limit = richardson(*e)
-            needed = spacing_for(0.02, *e, spacing=spacing)
+        if extent.extrapolated is not None and extent.extrapolated_error:
+            limit = extent.extrapolated
+            needed = spacing * (0.02 / extent.extrapolated_error) ** (1 / extent.order)
             finest_run = results[finest[-1]]
             loop = finest_run.summary["loop_time_s"] * (spacing / needed) ** 3
             end = finest_run.time[-1] / spill_of(finest_run).t_f
-            lines += ["", f"Richardson extrapolation of the extent at 5 t_f: {limit:.2f} m, "
+            lines += ["", f"The extrapolated extent at 5 t_f: {limit:.2f} m, "
                       f"which the dx = {spacing:g} m run misses by "
                       f"{100 * abs(limit - e[2]) / limit:.0f} %; a 2 % error would need dx = "
                       f"{needed:.2g} m, a time loop to {end:.0f} t_f of about {loop:.1e} s "
-                      "(particles x steps go as dx^-3). With orders below one and the layer "
-                      "only a few particles thick by 8 t_f (the late-time table), these "
-                      "runs are not yet in the asymptotic range: the extrapolation is an "
-                      "estimate, not a bound."]
+                      "(particles x steps go as dx^-3)."]
+            if extent.order < 1:
+                lines[-1] += (" With an order below one and the layer only a few particles "
+                              "thick by 8 t_f (the late-time table), these runs are not yet "
+                              "in the asymptotic range: the extrapolation is an estimate, not "
+                              "a bound.")
             lines += _time_against_error(results, limit)
     steps = [n for n in ("dx0.04", "dt2-dx0.04", "dt4-dx0.04") if n in results]
     lines += ["", "Time step (dx = 0.04 m):", "",

@@ -158,8 +158,8 @@ def test_the_analysis_of_a_small_circular_run(tmp_path):
               for name, factor in zip(circular.RESOLUTION, (0.8, 0.9, 0.95))}
     converging = "\n".join(circular._convergence(scaled))
     limit = circular.value_at(result, 1.0)
-    assert f"At 1 t_f: observed order 1.00, Richardson's value {limit:.3f} m, the finest " \
-        "run -5.0 % off it.\n" in converging
+    assert f"At 1 t_f: observed order 1.00, extrapolated value {limit:.3f} m (Celik et al. " \
+        "2008; fine GCI 6.6 %), the finest run -5.0 % off it.\n" in converging
     assert "asymptotic range" not in converging
     slow = {name: dataclasses.replace(result, extent=result.extent * factor)
             for name, factor in zip(circular.RESOLUTION, (0.8, 0.9, 0.9 + 0.1 / math.sqrt(2)))}

@@ -11,6 +11,7 @@ from conftest import SMALL_CASE, write_case
 import pyslick
 from pyslick import analysis, study, validation
 from pyslick.result import Result
+from pyslick.convergence import grid_convergence
 
 
 def test_similarity_coefficient_by_substitution():
@@ -66,16 +67,20 @@ def test_fit_recovers_exponent_and_coefficient(k1, exponent):
 
 def test_observed_order():
     # Errors 0.4, 0.1, 0.025 against a limit of 1: second order.
-    assert analysis.observed_order(1.4, 1.1, 1.025) == pytest.approx(2.0)
+    assert grid_convergence([0.04, 0.02, 0.01], [1.4, 1.1, 1.025]).order == pytest.approx(2.0)
 
 
 @pytest.mark.parametrize("order", [0.5, 1.0, 2.0])
-def test_richardson_recovers_the_limit_of_a_power_law(order):
+def test_the_ladder_recovers_the_limit_of_a_power_law(order):
     # u(h) = 3 - 0.7 h^p at h = 0.04, 0.02, 0.01: the limit 3, and the spacing with a
     # relative error of 1 % solves 0.7 h^p = 0.03.
-    u = [3 - 0.7 * h**order for h in (0.04, 0.02, 0.01)]
-    assert analysis.richardson(*u) == pytest.approx(3.0, rel=1e-12)
-    assert analysis.spacing_for(0.01, *u, spacing=0.01) == pytest.approx(
+    from pyslick.ladder import RunCost, target_for
+
+    spacings = (0.04, 0.02, 0.01)
+    u = grid_convergence(spacings, [3 - 0.7 * h**order for h in spacings])
+    assert u.extrapolated == pytest.approx(3.0, rel=1e-12)
+    runs = tuple(RunCost(h, "", 1.0, 1.0 / h, 1.0, None) for h in spacings)
+    assert target_for("u", u, runs, 0.01).spacing_m == pytest.approx(
         (0.03 / 0.7) ** (1 / order), rel=1e-9)
 
 
