@@ -111,12 +111,8 @@ def command_check(args: argparse.Namespace) -> int:
 def _restitutions(values: Sequence[float] | None) -> tuple[float, ...]:
     from .paper import RESTITUTIONS
 
-    chosen = tuple(values) if values else RESTITUTIONS
-    bad = [cr for cr in chosen if not 0.0 <= cr <= 1.0]
-    if bad:
-        raise PyslickError(f"--cr {bad[0]}: a restitution coefficient must lie in [0, 1]",
-                           STATUS_USAGE)
-    return chosen
+    # Their range is the solver's to check (the sweep checks each run's case first).
+    return tuple(values) if values else RESTITUTIONS
 
 
 def command_sweep(args: argparse.Namespace) -> int:

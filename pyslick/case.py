@@ -114,10 +114,12 @@ class Case:
     """
 
     def __init__(self, groups: Mapping[str, Mapping[str, Any]], name: str,
-                 source: Path | None = None) -> None:
+                 source: Path | None = None, overridden: Mapping[str, str] | None = None) -> None:
         self.groups = f90nml.Namelist({g.lower(): dict(v) for g, v in groups.items()})
         self.name = name
         self.source = source
+        #: variable -> the override that set it, as given ("cr=1.5"): what an error names.
+        self.overridden = dict(overridden or {})
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "Case":
@@ -138,6 +140,7 @@ class Case:
         The run name gains a suffix per override, so each variant has its own directory."""
         known = case_variables()
         groups = copy.deepcopy(self.groups)
+        overridden = dict(self.overridden)
         suffix = []
         for key, value in overrides.items():
             name = ALIASES.get(key, key)
@@ -160,6 +163,7 @@ class Case:
             if known[name] not in groups:
                 groups[known[name]] = {}
             groups[known[name]][name] = value
+            overridden[name] = f"{key}={value}"
             if name not in result_free_variables():
                 # A directory name from any value: no separators, blanks or control bytes.
                 suffix.append(re.sub(r"[^A-Za-z0-9._+-]", "_", f"{key}{value}"))
@@ -168,7 +172,29 @@ class Case:
         if "output" not in groups:
             groups["output"] = {}
         groups["output"]["run_name"] = name
-        return Case(groups, name=name, source=self.source)
+        return Case(groups, name=name, source=self.source, overridden=overridden)
+
+    def blame(self, error: CaseError) -> CaseError:
+        """`error` (the solver's message about this case) naming the override that set the
+        variable it is about, when an override did: ``FILE, override cr=1.5: &boundary:
+        restitution is out of range ...``, not the file, which says otherwise."""
+        message = str(error)
+        prefix = f"{self.label}: "
+        for name, given in self.overridden.items():
+            if message.startswith(prefix) and re.search(rf"\b{re.escape(name)}\b", message):
+                blamed = type(error)(f"{self.label}, override {given}: {message[len(prefix):]}",
+                                     error.status)
+                return blamed
+        return error
+
+    def check(self) -> None:
+        """Let the solver check the case as it would run it; raise CaseError (naming the
+        override where one set the variable at fault)."""
+        with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
+            try:
+                check_file(self.write(Path(scratch) / "case.nml"), self.label)
+            except CaseError as error:
+                raise self.blame(error) from None
 
     @property
     def label(self) -> str:

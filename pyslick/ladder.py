@@ -130,7 +130,10 @@ def available_quantities(case: Case) -> list[str]:
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
-        values = effective_case(case.write(Path(scratch) / "case.nml"), case.label)
+        try:
+            values = effective_case(case.write(Path(scratch) / "case.nml"), case.label)
+        except CaseError as error:
+            raise case.blame(error) from None
     scene, fluid = values["scene"], values["fluid"]
     t_f = fay.phase_end_time(scene["column_height"], fluid["oil_density"],
                              fluid["water_density"], fluid["gravity"])

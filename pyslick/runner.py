@@ -57,6 +57,7 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
             status, message, directory = api.run(_c_text(path), _c_text(case.label),
                                                  int(quiet), int(resume), int(overwrite))
     if status != 0:
-        raise error_for_status(int(status), _text(message))
+        error = error_for_status(int(status), _text(message))
+        raise (case.blame(error) if isinstance(error, CaseError) else error) from None
     # The files are the one way results come back: the same as the executable's.
     return load_result(_text(directory))

@@ -67,6 +67,9 @@ def sweep(case: Case | str | os.PathLike[str],
     pending, reused = [], []
     for restitution in restitutions:
         one = variant(case, restitution, directory)
+        # Every run checked before the first starts: a bad CR or override stops the sweep
+        # at once, in the solver's words and status.
+        one.check()
         if is_finished(one, directory / run_name(restitution)):
             reused.append(restitution)
         else:

@@ -157,10 +157,28 @@ def test_help_of_the_executable(executable):
     assert "README.md" in completed.stdout
 
 
-def test_bad_override_value_is_checked_by_the_solver(small_case):
-    with pytest.raises(pyslick.CaseError, match="restitution") as caught:
+def test_bad_override_value_is_checked_by_the_solver_and_named(small_case, tmp_path):
+    # The file says nothing wrong: the error names the override that did, as given.
+    with pytest.raises(pyslick.CaseError) as caught:
         pyslick.run(small_case, cr=2.0)
-    assert str(small_case) in str(caught.value)
+    assert str(caught.value) == (f"{small_case}, override cr=2.0: &boundary: restitution is "
+                                 "out of range; allowed: 0 <= restitution <= 1, got 2.00000")
+    assert caught.value.status == 5
+    for arguments, status, words in (
+            (["--set", "cr=abc"], 4, "override cr=abc: &boundary: bad value for "
+             "\"restitution\": 'abc'"),
+            (["--set", "restitution=-1"], 5, "override restitution=-1: &boundary: "
+             "restitution is out of range")):
+        completed = subprocess.run([sys.executable, "-m", "pyslick", "run", str(small_case),
+                                    *arguments, "--quiet"], capture_output=True, text=True,
+                                   cwd=tmp_path)
+        assert completed.returncode == status, completed.stderr
+        lines = completed.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"pyslick: error: {small_case}, {words}"), lines
+    # An override the error is not about is not blamed.
+    with pytest.raises(pyslick.CaseError) as other:
+        pyslick.run(write_case(tmp_path, "&boundary restitution = 1.5 /\n"), time_step=1e-4)
+    assert ", override time_step" not in str(other.value) and "restitution" in str(other.value)
 
 
 def test_command_line_prints_one_line_and_no_traceback(tmp_path):

@@ -143,7 +143,9 @@ def test_command_line_sweep(small_case, tmp_path):
     assert "| 0.60 |" in completed.stdout and "figure6.pdf" in completed.stdout
     bad = subprocess.run([sys.executable, "-m", "pyslick", "sweep", str(small_case), "--cr",
                           "1.5"], capture_output=True, text=True)
-    assert bad.returncode == 2 and "must lie in [0, 1]" in bad.stderr
+    # The solver's check, with the status of a value out of range, naming the override.
+    assert bad.returncode == 5 and "override cr=1.5: &boundary: restitution is out of " \
+        "range" in bad.stderr, bad.stderr
 
 
 def test_a_missing_dask_scheduler_is_one_line(small_case, tmp_path):
