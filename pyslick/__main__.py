@@ -101,10 +101,14 @@ def command_plot(args: argparse.Namespace) -> int:
 
 
 def command_check(args: argparse.Namespace) -> int:
-    from .case import check_file
+    from .case import Case
 
-    check_file(args.case)
-    print(f"pyslick: {args.case} is a valid case")
+    overrides = _overrides(args.set)
+    case = Case.load(args.case)
+    if overrides:
+        case.replace(**overrides).check()
+    settings = "".join(f" with --set {pair}" for pair in args.set)
+    print(f"pyslick: {args.case}{settings} is a valid case")
     return 0
 
 
@@ -389,12 +393,18 @@ def parser() -> argparse.ArgumentParser:
 
     check = commands.add_parser("check", help="read and check a case file without running")
     add_case_file(check)
+    add_overrides(check)
     check.set_defaults(handler=command_check)
+    # A subcommand's bad option is told with that subcommand's usage, not the top's.
+    for command in commands.choices.values():
+        command.set_defaults(command_parser=command)
     return top
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = parser().parse_args(argv)
+    args, unknown = parser().parse_known_args(argv)
+    if unknown:
+        args.command_parser.error(f"unrecognized arguments: {' '.join(unknown)}")
     try:
         return args.handler(args)
     except PyslickError as error:

@@ -270,3 +270,23 @@ def test_every_shipped_case_steps(path, tmp_path):
     assert summary["fay_law"] == ("planar" if floating else "axisymmetric")
     assert summary["fay_diameter_m"] == pytest.approx(planar if floating else axisymmetric,
                                                       rel=1e-12)
+
+
+def test_a_subcommands_bad_option_shows_its_own_usage(small_case):
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "run", str(small_case),
+                                "--frobnicate"], capture_output=True, text=True)
+    assert completed.returncode == 2
+    assert completed.stderr.startswith("usage: python -m pyslick run ")
+    assert completed.stderr.strip().endswith(
+        "python -m pyslick run: error: unrecognized arguments: --frobnicate")
+
+
+def test_check_takes_the_overrides_a_run_would(small_case):
+    good = subprocess.run([sys.executable, "-m", "pyslick", "check", str(small_case), "--set",
+                           "cr=0.5"], capture_output=True, text=True)
+    assert good.returncode == 0 and "with --set cr=0.5 is a valid case" in good.stdout
+    bad = subprocess.run([sys.executable, "-m", "pyslick", "check", str(small_case), "--set",
+                          "cr=1.5"], capture_output=True, text=True)
+    assert bad.returncode == 5 and bad.stderr.strip().splitlines() == [
+        f"pyslick: error: {small_case}, override cr=1.5: &boundary: restitution is out of "
+        "range; allowed: 0 <= restitution <= 1, got 1.50000"]
