@@ -120,8 +120,12 @@ def test_a_run_by_another_build_of_the_solver_is_not_reused(small_case, tmp_path
 def test_dask_cluster_gives_the_local_table(small_case, tmp_path):
     distributed = pytest.importorskip("distributed")
     local = sweep(small_case, [0.5, 0.9], output_root=tmp_path / "local", progress=False)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+    import dask
+
+    # The cluster's scratch space in the test's own folder, not left in the system's.
+    with dask.config.set({"temporary-directory": str(tmp_path / "scratch")}), \
+            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                     host="127.0.0.1", dashboard_address=None) as cluster:
         remote = sweep(small_case, [0.5, 0.9], output_root=tmp_path / "dask", progress=False,
                        scheduler=cluster.scheduler_address)
     assert remote.reused == []
