@@ -3,9 +3,9 @@
 Commands: run (one case), plot (D(t) of stored runs), sweep (one case over several CR
 values), paper (the paper's tables and figures, with the floating and circular slicks),
 calibrate (the CR matching a target), handoff (Fay's later regimes after a run), validate
-(the floating and circular slicks' studies), converge (a case at several spacings: each
-quantity's converged value and error bar), oils (the oil presets), check (a case file
-without running it).
+(the studies of docs/validation.md: the floating and circular slicks, the spills),
+converge (a case at several spacings: each quantity's converged value and error bar),
+oils (the oil presets), check (a case file without running it).
 `python -m pyslick COMMAND --help` tells each one's arguments.
 """
 
@@ -346,10 +346,11 @@ def parser() -> argparse.ArgumentParser:
 
     from .studies import SECTIONS
 
-    validate = commands.add_parser("validate", help="the floating and circular slicks against "
-                                   "Fay's laws, convergence and conservation: runs their "
-                                   "studies (hours; finished runs are reused) and writes "
-                                   "docs/validation.md")
+    validate = commands.add_parser("validate", help="the studies against physics ("
+                                   + "; ".join(f"{name}: {about}" for name, about in
+                                               SECTIONS.items())
+                                   + "): runs them (hours; finished runs are reused) and "
+                                   "writes docs/validation.md")
     validate.add_argument("--study", choices=(*SECTIONS, "all"), default="all",
                           help="which study's runs and section (default all; the others' "
                           "sections are kept)")

@@ -221,6 +221,8 @@ def load_result(directory: str | os.PathLike[str]) -> Result:
 
     directory = Path(directory)
     summary_path = directory / "summary.json"
+    if not directory.is_dir():
+        raise OutputError(f"{directory}: no such directory (a run directory, e.g. runs/cr092)")
     if not summary_path.is_file():
         raise OutputError(f"{directory}: no finished run here (summary.json is missing)")
     try:

@@ -258,8 +258,12 @@ def write_model_comparison(full: SweepResult, reduced: SweepResult, floating: Re
                "fay_axisymmetric_m": "Fay axisymmetric (m)", "paper_D_SPH_m": "paper: D SPH (m)",
                "paper_D_Fay_m": "paper: D Fay (m)"}
     files = [_write_csv(directory / "table2.csv", rows)]
+    # The heading's t_f is Eq. 10's; the runs end on their last step, a CFL step past it.
+    phase_end = fay.phase_end_time(values["column_height"], values["oil_density"],
+                                   values["water_density"], values["gravity"])
     (directory / "table2.md").write_text(
-        f"Table 2 with the four models: D(t_f), t_f = {t_f:.4f} s (g' = {delta * values['gravity']:.4f} m/s2)\n\n"
+        f"Table 2 with the four models: D(t_f), t_f = {phase_end:.4f} s (Eq. 10; g' = "
+        f"{delta * values['gravity']:.4f} m/s2)\n\n"
         + markdown_table(rows, headers)
         + "\nThe rigid-plane models are the paper's method; the floating slick (the oil on "
           "moving water, cases/floating.nml) and the circular slick (the same spill "

@@ -290,3 +290,12 @@ def test_check_takes_the_overrides_a_run_would(small_case):
     assert bad.returncode == 5 and bad.stderr.strip().splitlines() == [
         f"pyslick: error: {small_case}, override cr=1.5: &boundary: restitution is out of "
         "range; allowed: 0 <= restitution <= 1, got 1.50000"]
+
+
+def test_plot_of_a_folder_that_does_not_exist_says_so(tmp_path):
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "plot",
+                                str(tmp_path / "nonexistent")], capture_output=True, text=True)
+    assert completed.returncode == 6
+    assert completed.stderr.strip().splitlines() == [
+        f"pyslick: error: {tmp_path / 'nonexistent'}: no such directory (a run directory, "
+        "e.g. runs/cr092)"]

@@ -104,3 +104,16 @@ def test_the_readme_case_table_lists_every_variable_of_its_group():
     for name, group in case_variables().items():
         solver.setdefault(group, set()).add(name)
     assert listed == solver
+
+
+def test_the_readme_answers_are_the_stored_ladders():
+    # The README's first table is benchmarks/ladders.py's, from the ladders it stored in
+    # benchmarks/ladders/: every row it makes is in the README as written, one per model.
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import ladders
+
+    rows = ladders.table()
+    assert len(rows) == 2 + len(list(ladders.STORED.glob("*.json"))) >= 3
+    text = README.read_text()
+    for row in rows:
+        assert row in text, row

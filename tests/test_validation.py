@@ -185,6 +185,8 @@ def test_paper_workflow_with_four_models(tmp_path):
     assert "floating: D (m)" in table and "Fay planar (m)" in table
     assert "circular: D (m)" in table and "circular: extent (m)" in table
     assert "CR acts only at the tank's walls" in table
+    # Eq. 10's t_f in the heading, not the last step's time a CFL step past it.
+    assert "t_f = 0.8244 s (Eq. 10; g' = 1.4715 m/s2)" in table
     rows = [line for line in table.splitlines() if line.startswith("| 0.")]
     assert len(rows) == 2
     # The planar law at t_f: 2 x 1.5 (A h0)^(1/3) = 3 m for any density (g Delta t_f^2 = h0),
