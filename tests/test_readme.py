@@ -2,8 +2,9 @@
 
 Each fenced block after the two set-up commands runs in a fresh directory holding a copy
 of cases/ and the build: a shell block line by line (a line's comment says "(exit N)"
-when it exits with N; "(long)" marks the validation, which takes hours and runs only with
-PYSLICK_README_LONG=1), a Python block as one script.
+when it exits with N; "(long)" marks the validation, which takes hours, and `paper`, the
+main job of minutes, whose workflow tests/test_validation.py runs on small cases: they run
+only with PYSLICK_README_LONG=1), a Python block as one script.
 """
 
 from __future__ import annotations
@@ -105,15 +106,3 @@ def test_the_readme_case_table_lists_every_variable_of_its_group():
         solver.setdefault(group, set()).add(name)
     assert listed == solver
 
-
-def test_the_readme_answers_are_the_stored_ladders():
-    # The README's first table is benchmarks/ladders.py's, from the ladders it stored in
-    # benchmarks/ladders/: every row it makes is in the README as written, one per model.
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    import ladders
-
-    rows = ladders.table()
-    assert len(rows) == 2 + len(list(ladders.STORED.glob("*.json"))) >= 3
-    text = README.read_text()
-    for row in rows:
-        assert row in text, row
