@@ -23,7 +23,8 @@ module slick_checkpoint
   use slick_output, only: open_partial, finish
   implicit none
   private
-  public :: write_checkpoint, read_checkpoint, case_fingerprint, checkpoint_file
+  public :: write_checkpoint, read_checkpoint, require_checkpoint, case_fingerprint
+  public :: checkpoint_file
 
   character(len=*), parameter :: checkpoint_file = 'checkpoint.bin'
   character(len=*), parameter :: magic = 'pyslick checkpoint v5'
@@ -140,9 +141,11 @@ contains
     open (newunit=unit, file=path, access='stream', form='unformatted', status='old', &
           action='read', iostat=ios, iomsg=io_message)
     if (ios /= 0) then
-      status = status_usage
-      message = trim(path)//': no checkpoint to resume from (run with checkpoint_every > 0, '// &
-                'or interrupt a run, to make one)'
+      call require_checkpoint(path, status, message)
+      if (status == status_ok) then
+        status = status_usage
+        message = trim(path)//': the checkpoint cannot be read: '//trim(io_message)
+      end if
       return
     end if
     read (unit, iostat=ios) header, precision, length
@@ -239,5 +242,22 @@ contains
     end subroutine refuse
 
   end subroutine read_checkpoint
+
+  !> status_usage, and a message that says how to make one, when `path` holds no
+  !> checkpoint to resume from: checked before a resumed run creates its directory.
+  subroutine require_checkpoint(path, status, message)
+    character(len=*), intent(in) :: path
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    logical :: exists
+
+    status = status_ok
+    message = ''
+    inquire (file=path, exist=exists)
+    if (exists) return
+    status = status_usage
+    message = trim(path)//': no checkpoint to resume from (run with checkpoint_every > 0, '// &
+              'or interrupt a run, to make one)'
+  end subroutine require_checkpoint
 
 end module slick_checkpoint

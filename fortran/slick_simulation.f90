@@ -6,7 +6,8 @@ module slick_simulation
   use slick_status, only: status_ok, status_output_failed, status_interrupted, status_unstable, &
                           status_unfinished_run
   use slick_namelist, only: read_text_file
-  use slick_checkpoint, only: read_checkpoint, case_fingerprint, checkpoint_file
+  use slick_checkpoint, only: read_checkpoint, require_checkpoint, case_fingerprint, &
+    checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
   use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction, &
                         scene_levels, buoyancy_velocity, water_sound_speed, water_compression
@@ -140,6 +141,11 @@ contains
     integer :: k
     status = status_ok
     record%directory = trim(case%output%output_root)//'/'//trim(case%output%run_name)
+    ! A resume that cannot go on leaves no run directory behind.
+    if (resume) then
+      call require_checkpoint(trim(record%directory)//'/'//checkpoint_file, status, message)
+      if (status /= status_ok) return
+    end if
     call make_directories(record%directory, ok)
     if (.not. ok) then
       status = status_output_failed

@@ -12,8 +12,8 @@ The public surface::
 
 from . import fay
 from .case import Case, case_variables
-from .errors import (CaseError, OutputError, PyslickError, RunInterrupted, SimulationError,
-                     UnfinishedRunError)
+from .errors import (CaseError, NoCheckpointError, OutputError, PyslickError, RunInterrupted,
+                     SimulationError, UnfinishedRunError)
 from .ladder import converge
 from .result import Result, load_result
 from .runner import run
@@ -21,6 +21,7 @@ from .runner import run
 __all__ = [
     "Case",
     "CaseError",
+    "NoCheckpointError",
     "OutputError",
     "PyslickError",
     "Result",

@@ -66,6 +66,13 @@ class RunInterrupted(PyslickError, KeyboardInterrupt):
     status = STATUS_INTERRUPTED
 
 
+class NoCheckpointError(PyslickError, FileNotFoundError):
+    """``run(..., resume=True)`` found no checkpoint in the run directory to go on from
+    (a run writes one every ``checkpoint_every`` steps, and when it is interrupted)."""
+
+    status = STATUS_USAGE
+
+
 class UnfinishedRunError(PyslickError, FileExistsError):
     """A fresh run would replace an unfinished one in its run directory (an interrupted
     run, or one a health check stopped): ``run(..., resume=True)`` goes on from it,

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from .case import Case, _api, _c_text, _text, solver_lock
-from .errors import CaseError, error_for_status
+from .errors import STATUS_USAGE, CaseError, NoCheckpointError, error_for_status
 from .result import Result, load_result
 
 
@@ -28,7 +28,8 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     it replaces.
     Raises CaseError for bad input (or a checkpoint of another case), SimulationError
     when a health check fails, RunInterrupted on Ctrl-C or SIGTERM (after writing the
-    results so far), OutputError when the run directory cannot be written. `threads` sets
+    results so far), OutputError when the run directory cannot be written,
+    NoCheckpointError when `resume` finds no checkpoint. `threads` sets
     the OpenMP threads of this run; without it, OMP_NUM_THREADS if set, else the
     processors idle at the start, at most one per 1,000 moving particles (the summary's
     ``threads`` and ``threads_chosen_by`` say what the run took). Calls from several
@@ -57,6 +58,9 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
             status, message, directory = api.run(_c_text(path), _c_text(case.label),
                                                  int(quiet), int(resume), int(overwrite))
     if status != 0:
+        if resume and status == STATUS_USAGE:
+            # A run's only usage fault is a resume with nothing to resume from.
+            raise NoCheckpointError(_text(message), int(status)) from None
         error = error_for_status(int(status), _text(message))
         raise (case.blame(error) if isinstance(error, CaseError) else error) from None
     # The files are the one way results come back: the same as the executable's.

@@ -326,3 +326,21 @@ def test_resume_takes_the_overrides_of_the_run_it_continues(tmp_path):
     fresh = pyslick.run(case, quiet=True, cr=0.5, end_time=0.1)
     assert fresh.directory.name == f"{case.stem}-cr0.5-end_time0.1"
     assert outputs(fresh.directory) == outputs(longer.directory)
+
+
+def test_a_resume_with_nothing_to_resume_leaves_no_run_directory(executable, tmp_path):
+    # The executable, the command line and Python: the same line and status, a named
+    # exception in Python, and no empty run folder left behind by any of them.
+    case = long_case(tmp_path, "c", 0.05, checkpoint=0)
+    words = "runs/c/checkpoint.bin: no checkpoint to resume from"
+    completed = subprocess.run([str(executable), "--resume", str(case)], cwd=tmp_path,
+                               capture_output=True, text=True, timeout=HANG_GUARD)
+    assert completed.returncode == 2 and words in completed.stderr
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "run", str(case), "--resume"],
+                               cwd=tmp_path, capture_output=True, text=True, timeout=HANG_GUARD)
+    assert completed.returncode == 2 and words in completed.stderr
+    assert len(completed.stderr.strip().splitlines()) == 1
+    with pytest.raises(pyslick.NoCheckpointError, match="no checkpoint to resume from") as raised:
+        pyslick.run(case, resume=True, output_root=str(tmp_path / "runs"), run_name="c")
+    assert raised.value.status == 2
+    assert not (tmp_path / "runs").exists()
