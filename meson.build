@@ -65,6 +65,7 @@ solver_files = files(
   'fortran/slick_checkpoint.f90',
   'fortran/slick_integrator.f90',
   'fortran/slick_threads.f90',
+  'fortran/slick_progress.f90',
   'fortran/slick_observers.f90',
   'fortran/slick_simulation.f90',
   'fortran/slick_api.f90',

@@ -16,6 +16,7 @@ module slick_api
   use slick_fay, only: fay_radius, fay_coefficient, inertial_viscous_transition, &
                        viscous_tension_transition
   use slick_threads, only: request_threads
+  use slick_progress, only: read_progress
   use slick_build, only: solver_digest
   implicit none
   ! No `private` default here: with it, f2py 2.4 fails on every character argument
@@ -46,6 +47,17 @@ contains
     end if
     status = code
   end subroutine run
+
+  !> The step the run in progress in this process has reached and its steps in all (0
+  !> and 0 when none runs): read by another Python thread while `run` runs.
+  subroutine progress(step, total)
+    !f2py threadsafe
+    integer(c_int), intent(out) :: step, total
+    integer :: reached, steps
+    call read_progress(reached, steps)
+    step = reached
+    total = steps
+  end subroutine progress
 
   !> Threads of the following runs (OpenMP); 0 lets each run choose (slick_threads).
   subroutine set_threads(count)

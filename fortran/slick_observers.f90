@@ -18,6 +18,7 @@ module slick_observers
   use slick_boundary, only: distance_to_plane
   use slick_health, only: health_record
   use slick_phases, only: phase_table
+  use slick_progress, only: publish_progress, output_is_terminal
   implicit none
   private
   public :: run_record, run_observers, series_names, profile_names, series_columns
@@ -83,6 +84,9 @@ module slick_observers
     integer(i8) :: progress_clock = 0
     integer :: progress_step = 0
     integer :: next_progress = 1
+    !> Lines per run: a hundred redrawn in place on a terminal, else one per tenth.
+    integer :: progress_lines = 10
+    logical :: line_open = .false.           !< a redrawn line waits for its newline
     !> What a checkpoint must match to resume: the build and the case.
     character(len=:), allocatable :: fingerprint
     real(dp), allocatable :: thickness(:)    !< the oil's profile, m, in bins of profile_bin
@@ -150,7 +154,9 @@ contains
           call take_checkpoint(watch, case, state, record, status, message)
         if (status /= status_ok) return
       end if
-      if (watch%echo .and. step * 10 >= watch%next_progress * watch%total_steps) then
+      call publish_progress(step, watch%total_steps)
+      if (watch%echo .and. int(step, i8) * watch%progress_lines >= &
+          int(watch%next_progress, i8) * watch%total_steps) then
         call progress_line(watch, state, record)
         watch%next_progress = watch%next_progress + 1
       end if
@@ -307,8 +313,9 @@ contains
     type(run_observers), intent(inout) :: watch
     type(solver_state), intent(in) :: state
     type(run_record), intent(in) :: record
-    real(dp) :: elapsed, remaining
+    real(dp) :: elapsed, remaining, pace
     integer(i8) :: clock_now
+    character(len=160) :: line
     call system_clock(clock_now)
     elapsed = record%earlier_wall_time + seconds_since(watch, watch%clock_start, clock_now)
     ! From the pace of the last tenth of the run, not of the whole: on a shared machine
@@ -316,12 +323,26 @@ contains
     remaining = seconds_since(watch, watch%progress_clock, clock_now) &
                 * real(watch%total_steps - state%step, dp) &
                 / real(max(state%step - watch%progress_step, 1), dp)
+    pace = real(max(state%step - watch%progress_step, 1), dp) &
+           / max(seconds_since(watch, watch%progress_clock, clock_now), tiny(1.0_dp))
     watch%progress_clock = clock_now
     watch%progress_step = state%step
-    write (output_unit, '(a,i3,a,i0,a,i0,a,f7.4,a,f7.4,a,f8.1,a,f8.1,a)') '  ', &
+    write (line, '(a,i3,a,i0,a,i0,a,f7.4,a,f7.4,a,f8.1,a,f8.1,a,f8.1,a)') '  ', &
       nint(100.0_dp * state%step / watch%total_steps), '%  step ', state%step, '/', &
       watch%total_steps, '  t = ', state%step * state%time_step, ' s  D = ', &
-      record%series(record%series_rows, 2), ' m  elapsed ', elapsed, ' s  left ', remaining, ' s'
+      record%series(record%series_rows, 2), ' m  ', pace, ' steps/s  elapsed ', elapsed, &
+      ' s  left ', remaining, ' s'
+    if (watch%progress_lines > 10) then
+      ! On a terminal the line is redrawn in place; the last one ends it.
+      watch%line_open = state%step < watch%total_steps
+      if (watch%line_open) then
+        write (output_unit, '(a)', advance='no') achar(13)//trim(line)
+      else
+        write (output_unit, '(a)') achar(13)//trim(line)
+      end if
+    else
+      write (output_unit, '(a)') trim(line)
+    end if
     flush (output_unit)
   end subroutine progress_line
 

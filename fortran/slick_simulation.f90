@@ -6,6 +6,7 @@ module slick_simulation
   use slick_status, only: status_ok, status_output_failed, status_interrupted, status_unstable, &
                           status_unfinished_run
   use slick_namelist, only: read_text_file
+  use slick_progress, only: publish_progress, output_is_terminal
   use slick_checkpoint, only: read_checkpoint, require_checkpoint, case_fingerprint, &
     checkpoint_file
   use slick_signals, only: catch_signals, release_signals, signal_requested, signal_name
@@ -60,6 +61,7 @@ contains
     status = status_ok
     message = ''
     watch%echo = case%output%progress
+    if (watch%echo .and. output_is_terminal()) watch%progress_lines = 100
     call system_clock(watch%clock_start, watch%clock_rate)
     call set_up_scene(case, state, record)
     call open_run_directory(case, resume, overwrite, record, watch%fingerprint, status, &
@@ -245,6 +247,7 @@ contains
     call system_clock(watch%loop_start)
     watch%progress_clock = watch%loop_start
     watch%progress_step = state%step
+    call publish_progress(state%step, watch%total_steps)
     call catch_signals()
     do while (state%step < watch%total_steps)
       call advance(state)
@@ -267,6 +270,10 @@ contains
       if (record%interrupted_by /= 0) exit
     end do
     call release_signals()
+    call publish_progress(0, 0)
+    ! A run that stopped part-way leaves its redrawn progress line open: end it.
+    if (watch%line_open) write (output_unit, '(a)') ''
+    watch%line_open = .false.
   end subroutine time_loop
 
   !> A run stopped by a health check or by a file it could not write keeps what it

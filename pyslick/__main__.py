@@ -147,9 +147,24 @@ def _stage(what: str, every: float = STAGE_HEARTBEAT_S):
     finished = threading.Event()
 
     def heartbeat() -> None:
+        from .runner import progress
+
+        before = None
         while not finished.wait(every):
-            print(f"pyslick: {what}: running, {time.monotonic() - start:.0f} s so far",
-                  flush=True)
+            now = time.monotonic()
+            line = f"pyslick: {what}: running, {now - start:.0f} s so far"
+            reached = progress()
+            if reached is not None:
+                # A run in this process (the slicks' stages): how far, its pace since the
+                # line before, and the time left at that pace.
+                step, total = reached
+                line += f", {100 * step / total:.0f} % (step {step} of {total}"
+                if before is not None and before[1] == total and step > before[0]:
+                    pace = (step - before[0]) / (now - before[2])
+                    line += f", {pace:.3g} steps/s, about {(total - step) / pace:.0f} s left"
+                line += ")"
+                before = (step, total, now)
+            print(line, flush=True)
 
     beat = threading.Thread(target=heartbeat, daemon=True)
     beat.start()

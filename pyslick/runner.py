@@ -65,3 +65,10 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
         raise (case.blame(error) if isinstance(error, CaseError) else error) from None
     # The files are the one way results come back: the same as the executable's.
     return load_result(_text(directory))
+
+
+def progress() -> tuple[int, int] | None:
+    """(step reached, steps in all) of the run in progress in this process, read while it
+    runs (from another thread); None when none runs."""
+    step, total = _api().progress()
+    return (int(step), int(total)) if total > 0 else None

@@ -344,3 +344,31 @@ def test_a_resume_with_nothing_to_resume_leaves_no_run_directory(executable, tmp
         pyslick.run(case, resume=True, output_root=str(tmp_path / "runs"), run_name="c")
     assert raised.value.status == 2
     assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.slow
+def test_progress_tells_how_far_the_run_is(executable, tmp_path, capsys):
+    # A run in this process publishes its step: the command line's stage lines read it
+    # (percentage, pace, time left); the executable on a terminal redraws one line.
+    from pyslick.__main__ import _stage
+    from pyslick.runner import progress
+
+    case = long_case(tmp_path, "p", 1.5)
+    with _stage("the test run", every=0.3):
+        pyslick.run(case, quiet=True, threads=1, output_root=str(tmp_path / "runs"))
+    lines = capsys.readouterr().out.splitlines()
+    assert progress() is None
+    running = [line for line in lines if ": running, " in line]
+    assert len(running) >= 2, lines
+    assert re.search(r"running, \d+ s so far, \d+ % \(step \d+ of \d+\)$", running[0])
+    assert re.search(r", \d+ % \(step \d+ of \d+, [\d.e+]+ steps/s, about \d+ s left\)$",
+                     running[-1]), running
+    # Through a pseudo-terminal (util-linux `script`): carriage returns, one line.
+    shown = long_case(tmp_path, "q", 0.2, progress=True)
+    # (bytes: text mode would turn the carriage returns into newlines)
+    terminal = subprocess.run(["script", "-qec", f"{executable} {shown}", "/dev/null"],
+                              cwd=tmp_path, capture_output=True, timeout=HANG_GUARD)
+    assert terminal.returncode == 0, terminal.stdout
+    redrawn = [line for line in terminal.stdout.decode().split("\n") if " steps/s " in line]
+    assert len(redrawn) == 1 and redrawn[0].count("\r") >= 50, redrawn
+    assert "100%  step" in redrawn[0]
