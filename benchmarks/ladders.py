@@ -80,8 +80,8 @@ def cell(quantity: dict | None) -> str:
 
 def table() -> list[str]:
     """The README's table from the stored ladders (a model not yet run is left out)."""
-    lines = ["| model | case | ladder dx (m) | D(t_f) (m) | extent at 5 t_f (m) |",
-             "|---|---|---|---|---|"]
+    lines = ["| model | case | ladder dx (m) | D(t_f) (m) | extent at 5 t_f (m) | Fay's law of "
+             "its geometry, D(t_f) |", "|---|---|---|---|---|---|"]
     for model in MODELS:
         path = STORED / f"{model.name}.json"
         if not path.is_file():
@@ -90,7 +90,8 @@ def table() -> list[str]:
         overrides = "".join(f", `{k} = '{v}'`" for k, v in model.overrides.items())
         lines.append(f"| {model.description} | `{model.case}`{overrides} | "
                      + " / ".join(f"{s:g}" for s in stored["spacings_m"]) + " | "
-                     + " | ".join(cell(stored["quantities"].get(q)) for q in SHOWN) + " |")
+                     + " | ".join(cell(stored["quantities"].get(q)) for q in SHOWN)
+                     + f" | {stored['fay']['law']}: {stored['fay']['diameter_t_f_m']:.2f} m |")
     return lines
 
 

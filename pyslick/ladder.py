@@ -284,6 +284,12 @@ def _cost(spacing: float, result: Result, quantity: Convergence, index: int) -> 
                    loop, steps, error)
 
 
+def fay_of(result: Result) -> dict[str, Any]:
+    """Fay's law of the scene (the run's fay_law) and its D at t_f (Eq. 10), m."""
+    t_f = analysis.spill_of(result).t_f
+    return {"law": result.fay_law, "diameter_t_f_m": float(result.fay_diameter(t_f))}
+
+
 def _jsonable(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -301,6 +307,7 @@ def _write(ladder: Ladder, results: list[Result], figure: bool) -> None:
         "method": "Celik et al. 2008, J. Fluids Eng. 130, 078001 (pyslick.convergence)",
         "quantities": {name: asdict(c) for name, c in ladder.quantities.items()},
         "errors_of": ladder.primary,
+        "fay": fay_of(results[-1]),
         "runs": [asdict(r) for r in ladder.runs],
         "target": None if ladder.target is None else asdict(ladder.target),
     }

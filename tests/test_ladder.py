@@ -50,6 +50,11 @@ def test_converge_gives_the_procedure_on_the_runs_own_series(tmp_path):
         assert stored["target"]["spacing_m"] == pytest.approx(
             0.05 * (0.05 / expected.extrapolated_error) ** (1 / expected.order), rel=1e-9)
     assert stored["errors_of"] == "D(t_f)"
+    # Fay's law of the scene at Eq. 10's t_f (the rigid plane: the paper's axisymmetric).
+    assert stored["fay"]["law"] == "axisymmetric"
+    assert stored["fay"]["diameter_t_f_m"] == pytest.approx(
+        float(fay.gravity_inertial_diameter(t_f, volume=np.pi / 4, oil_density=850,
+                                            water_density=1000)), rel=1e-9)
     assert (root / "convergence.md").read_text().count("| D(t_f) |") == 1
     assert (root / "convergence.png").stat().st_size > 0
     # Again: the finished runs are reused, not run again.

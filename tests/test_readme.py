@@ -106,3 +106,16 @@ def test_the_readme_case_table_lists_every_variable_of_its_group():
         solver.setdefault(group, set()).add(name)
     assert listed == solver
 
+
+
+def test_the_readme_answers_are_the_stored_ladders():
+    # The README's first table is benchmarks/ladders.py's, from the ladders it stored in
+    # benchmarks/ladders/ (pyslick.converge's convergence.json): as that script writes it.
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import ladders
+
+    text = README.read_text()
+    start, end = "<!-- benchmarks/ladders.py -->\n", "<!-- end of benchmarks/ladders.py -->"
+    written = text[text.index(start) + len(start):text.index(end)].strip()
+    assert written == "\n".join(ladders.table())
+    assert len(ladders.table()) == 2 + len(list(ladders.STORED.glob("*.json"))) >= 5
