@@ -26,10 +26,10 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
 
     differences = None
     if ax is None and len(results) > 1:
-        _, (ax, differences) = plt.subplots(2, 1, figsize=(6.4, 5.4), sharex=True,
+        _, (ax, differences) = plt.subplots(2, 1, figsize=(9.6, 5.4), sharex=True,
                                             height_ratios=[3, 1], constrained_layout=True)
     elif ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+        _, ax = plt.subplots(figsize=(9.6, 4.2), constrained_layout=True)
     elif len(results) > 1:
         from mpl_toolkits.axes_grid1 import make_axes_locatable
 
@@ -82,10 +82,11 @@ def plot_diameter(results: Sequence[Result], ax=None, path: str | os.PathLike[st
     (differences if differences is not None else ax).set_xlabel("time $t$ (s)")
     ax.set_ylabel("slick diameter $D$ (m)")
     ax.grid(True, lw=0.4, alpha=0.5)
-    ax.legend(fontsize=7, loc="center left")
+    # Beside the axes, not on them: no curve of any run is hidden behind it.
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-        ax.figure.savefig(path, dpi=150)
+        ax.figure.savefig(path, dpi=150, bbox_inches="tight")
     return ax
 
 
@@ -101,7 +102,7 @@ def plot_profile(results: Sequence[Result], ax=None, path: str | os.PathLike[str
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+        _, ax = plt.subplots(figsize=(9.6, 4.2), constrained_layout=True)
     colours = plt.get_cmap("viridis")
     styles = ["-", "--", "-.", ":"]
     radial = all(_axisymmetric(result) for result in results)
@@ -144,7 +145,7 @@ def plot_models(results: dict[str, Result], path: str | os.PathLike[str]):
 
     from . import fay
 
-    figure, ax = plt.subplots(figsize=(6.8, 4.4), constrained_layout=True)
+    figure, ax = plt.subplots(figsize=(9.2, 4.4), constrained_layout=True)
     for label, result in results.items():
         line, = ax.plot(result.time, result.diameter, label=f"{label}: D")
         if result.summary.get("water") == "moving":
@@ -164,9 +165,9 @@ def plot_models(results: dict[str, Result], path: str | os.PathLike[str]):
     ax.set_ylabel("slick diameter $D$ (m)")
     ax.set_title("Models of the paper's spill against Fay's laws")
     ax.grid(True, lw=0.4, alpha=0.5)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=150)
+    figure.savefig(path, dpi=150, bbox_inches="tight")
     plt.close(figure)
 
 
