@@ -14,10 +14,23 @@ import numpy as np
 
 from .errors import OutputError
 
-#: Columns of particles.csv, in order (fixed: 1 for a fixed particle; phase: its row of
-#: the phase table, 1 the oil).
-PARTICLE_FIELDS = ("x", "y", "vx", "vy", "density", "pressure", "smoothing_length", "mass",
-                   "fixed", "phase")
+#: The unit suffixes of the solver's CSV headers (x_m, vx_m_s, density_kg_m3, mass_kg_m,
+#: pressure_pa, time_s), longest first: a column's field name is its header without it.
+UNIT_SUFFIXES = ("_kg_m3", "_kg_m", "_m_s", "_pa", "_m", "_s")
+
+
+def field_name(header: str) -> str:
+    """A CSV column's field name: its header without the unit (x_m -> x; fixed -> fixed)."""
+    for suffix in UNIT_SUFFIXES:
+        if header.endswith(suffix):
+            return header[:-len(suffix)]
+    return header
+
+
+def read_table(path: Path) -> dict[str, np.ndarray]:
+    """A CSV file the solver writes, as arrays by the column's header name."""
+    header, data = _read_columns(path)
+    return {name: data[:, k] for k, name in enumerate(header)}
 
 
 @dataclass
@@ -25,7 +38,8 @@ class Result:
     """A finished run.
 
     Arrays are in SI units: ``time`` in s; ``diameter``, ``left_front``, ``right_front``
-    and ``extent`` in m (one entry per stored step); ``particles`` maps each of PARTICLE_FIELDS to the
+    and ``extent`` in m (one entry per stored step); ``particles`` maps each column of
+    particles.csv, by its header's name without the unit (field_name: x, vx, density...), to the
     final state of every particle (m, m/s, kg/m3, Pa, m, kg per metre of section), the
     in the order of the scene as built: the oil first (``oil_particles`` of them), then
     the water (still or moving) and the tank's wall particles; ``particles["phase"]``
@@ -83,8 +97,8 @@ class Result:
     def profile(self) -> dict[str, np.ndarray]:
         """The oil's thickness profiles of profile.csv: arrays ``time`` (s), ``x`` (m, the
         bins' centres) and ``thickness`` (m), one row per bin and profile."""
-        _, rows = _read_columns(self.directory / "profile.csv")
-        return {"time": rows[:, 0], "x": rows[:, 1], "thickness": rows[:, 2]}
+        rows = read_table(self.directory / "profile.csv")
+        return {"time": rows["time_s"], "x": rows["x_m"], "thickness": rows["thickness_m"]}
 
     @property
     def warning(self) -> str:
@@ -227,27 +241,26 @@ def load_result(directory: str | os.PathLike[str]) -> Result:
         raise OutputError(f"{directory}: no finished run here (summary.json is missing)")
     try:
         summary = json.loads(summary_path.read_text())
-        columns, series = _read_columns(directory / "series.csv")
-        _, state = _read_columns(directory / "particles.csv")
+        series = read_table(directory / "series.csv")
+        state = read_table(directory / "particles.csv")
         case = f90nml.read(directory / "case.nml")
-    except (OSError, ValueError, StopIteration) as error:
+    except (OSError, ValueError, StopIteration, KeyError) as error:
         raise OutputError(f"{directory}: cannot read the run: {error}") from error
     summary["case_values"] = {name: value for group in case.values() for name, value in group.items()}
     return Result(
         name=summary["run_name"],
         directory=directory,
-        time=series[:, 0],
-        diameter=series[:, 1],
-        left_front=series[:, 2],
-        right_front=series[:, 3],
-        extent=series[:, 4],
-        particles={name: state[:, k] for k, name in enumerate(PARTICLE_FIELDS)},
+        time=series["time_s"],
+        diameter=series["diameter_m"],
+        left_front=series["left_front_m"],
+        right_front=series["right_front_m"],
+        extent=series["extent_m"],
+        particles={field_name(header): values for header, values in state.items()},
         oil_particles=int(summary["oil_particles"]),
         steps=int(summary["steps"]),
         fay_diameter_final=float(summary["fay_diameter_m"]),
         wall_time=float(summary["wall_time_s"]),
         status=summary["status"],
         summary=summary,
-        extent_interpolated=(series[:, columns.index("extent_interpolated_m")]
-                             if "extent_interpolated_m" in columns else None),
+        extent_interpolated=series.get("extent_interpolated_m"),
     )

@@ -11,6 +11,7 @@ import pytest
 
 import pyslick
 from conftest import run_executable, write_case
+from pyslick.result import read_table
 
 
 def test_executable_and_python_agree(executable, small_case, tmp_path, monkeypatch):
@@ -25,7 +26,10 @@ def test_executable_and_python_agree(executable, small_case, tmp_path, monkeypat
     # 17 digits it writes.
     np.testing.assert_array_equal(result.time, stored.time)
     np.testing.assert_allclose(result.diameter, stored.diameter, rtol=1e-15, atol=0)
-    for name in pyslick.result.PARTICLE_FIELDS:
+    assert sorted(result.particles) == sorted(stored.particles) == sorted(
+        ["x", "y", "vx", "vy", "density", "pressure", "smoothing_length", "mass", "fixed",
+         "phase"])
+    for name in result.particles:
         np.testing.assert_allclose(result.particles[name], stored.particles[name],
                                    rtol=1e-15, atol=1e-300)
     assert result.steps == stored.steps == 200
@@ -42,43 +46,50 @@ def test_run_directory_contents(executable, small_case, tmp_path):
     assert summary["status"] == "completed"
     assert summary["oil_particles"] == 100 and summary["steps"] == 200
     assert summary["end_time_s"] == pytest.approx(0.1, rel=1e-12)
-    series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1)
-    assert series.shape == (201, 6)
-    np.testing.assert_allclose(np.diff(series[:, 0]), 5e-4, rtol=1e-9)
-    assert summary["diameter_m"] == series[-1, 1]
+    series = read_table(directory / "series.csv")
+    assert list(series) == ["time_s", "diameter_m", "left_front_m", "right_front_m", "extent_m",
+                            "extent_interpolated_m"] and len(series["time_s"]) == 201
+    np.testing.assert_allclose(np.diff(series["time_s"]), 5e-4, rtol=1e-9)
+    assert summary["diameter_m"] == series["diameter_m"][-1]
     # D is twice the larger distance of the fronts from the centre (x = 10 m).
-    assert np.allclose(series[:, 1], 2 * np.maximum(10 - series[:, 2], series[:, 3] - 10))
+    assert np.allclose(series["diameter_m"], 2 * np.maximum(10 - series["left_front_m"],
+                                                            series["right_front_m"] - 10))
     # The thickness profile of the final state, from particles.csv: the oil areas m/rho
     # summed in bins of 2 dx from x = 0, over the bin's width; and the extent from it.
-    particles = np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)
-    profile = np.loadtxt(directory / "profile.csv", delimiter=",", skiprows=1)
-    assert np.all(profile[:, 0] == series[-1, 0])
+    particles = read_table(directory / "particles.csv")
+    profile = read_table(directory / "profile.csv")
+    assert np.all(profile["time_s"] == series["time_s"][-1])
     width = 0.2
-    bins = np.minimum((particles[:, 0] // width).astype(int), 99)
-    thickness = np.bincount(bins, weights=particles[:, 7] / particles[:, 4], minlength=100) / width
+    bins = np.minimum((particles["x_m"] // width).astype(int), 99)
+    thickness = np.bincount(bins, weights=particles["mass_kg_m"] / particles["density_kg_m3"],
+                            minlength=100) / width
     nonzero = np.flatnonzero(thickness)
-    np.testing.assert_allclose(profile[:, 2], thickness[nonzero[0]:nonzero[-1] + 1], rtol=1e-12)
-    np.testing.assert_allclose(profile[:, 1], (np.arange(nonzero[0], nonzero[-1] + 1) + 0.5) * width)
+    np.testing.assert_allclose(profile["thickness_m"], thickness[nonzero[0]:nonzero[-1] + 1],
+                               rtol=1e-12)
+    np.testing.assert_allclose(profile["x_m"],
+                               (np.arange(nonzero[0], nonzero[-1] + 1) + 0.5) * width)
     over = np.flatnonzero(thickness > 0.02)          # the threshold: column_height / 50
-    assert series[-1, 4] == pytest.approx(2 * max(10 - over[0] * width, (over[-1] + 1) * width - 10),
-                                          rel=1e-12)
+    assert series["extent_m"][-1] == pytest.approx(
+        2 * max(10 - over[0] * width, (over[-1] + 1) * width - 10), rel=1e-12)
     # And where the profile, linear between the bins' centres, crosses the threshold.
     centres = (np.arange(100) + 0.5) * width
     edge = np.concatenate(([0.0], thickness, [0.0]))
     k, m = over[0] + 1, over[-1] + 1                 # in `edge`, padded by an empty bin
     left = centres[over[0]] - width * (edge[k] - 0.02) / (edge[k] - edge[k - 1])
     right = centres[over[-1]] + width * (edge[m] - 0.02) / (edge[m] - edge[m + 1])
-    assert series[-1, 5] == pytest.approx(2 * max(10 - left, right - 10), rel=1e-12)
-    assert abs(series[-1, 5] - series[-1, 4]) <= 2 * width
+    interpolated = series["extent_interpolated_m"][-1]
+    assert interpolated == pytest.approx(2 * max(10 - left, right - 10), rel=1e-12)
+    assert abs(interpolated - series["extent_m"][-1]) <= 2 * width
     result = pyslick.load_result(directory)
-    assert result.extent_interpolated[-1] == series[-1, 5]
+    assert result.extent_interpolated[-1] == interpolated
     # The effective case reads back as the same case.
     check = subprocess.run([str(executable), str(directory / "case.nml")], cwd=tmp_path / "runs",
                            capture_output=True, text=True)
     assert check.returncode == 0, check.stderr
-    again = np.loadtxt(tmp_path / "runs" / "runs" / "small" / "series.csv", delimiter=",",
-                       skiprows=1)
-    np.testing.assert_array_equal(again, series)
+    again = read_table(tmp_path / "runs" / "runs" / "small" / "series.csv")
+    assert list(again) == list(series)
+    for name in series:
+        np.testing.assert_array_equal(again[name], series[name])
 
 
 def test_python_overrides_get_their_own_directory(small_case, tmp_path, monkeypatch):
@@ -97,12 +108,12 @@ def test_thickness_profile_of_the_column_at_rest(executable, small_case, tmp_pat
     short = write_case(tmp_path, small_case.read_text().replace("end_time = 0.1",
                                                                "end_time = 5.0e-4"), "short.nml")
     assert run_executable(executable, short, tmp_path).returncode == 0
-    profile = np.loadtxt(tmp_path / "runs" / "short" / "profile.csv", delimiter=",", skiprows=1)
-    series = np.loadtxt(tmp_path / "runs" / "short" / "series.csv", delimiter=",", skiprows=1)
-    np.testing.assert_allclose(profile[:, 1], [9.5, 9.7, 9.9, 10.1, 10.3, 10.5], rtol=1e-12)
-    np.testing.assert_allclose(profile[:, 2], [0.5, 1, 1, 1, 1, 0.5], rtol=2e-3)
-    assert np.sum(profile[:, 2]) * 0.2 == pytest.approx(1.0, rel=2e-3)
-    assert series[0, 4] == pytest.approx(1.2, rel=1e-12)     # from 9.4 to 10.6 m
+    profile = read_table(tmp_path / "runs" / "short" / "profile.csv")
+    series = read_table(tmp_path / "runs" / "short" / "series.csv")
+    np.testing.assert_allclose(profile["x_m"], [9.5, 9.7, 9.9, 10.1, 10.3, 10.5], rtol=1e-12)
+    np.testing.assert_allclose(profile["thickness_m"], [0.5, 1, 1, 1, 1, 0.5], rtol=2e-3)
+    assert np.sum(profile["thickness_m"]) * 0.2 == pytest.approx(1.0, rel=2e-3)
+    assert series["extent_m"][0] == pytest.approx(1.2, rel=1e-12)     # from 9.4 to 10.6 m
 
 
 def test_progress_and_summary_printed(executable, small_case, tmp_path):

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import field_of, particle_matrix, run_executable, write_case
+from pyslick.result import read_table
 import pyslick
 
 #: An oil film on 1.2 m of water in three levels (dx, 2 dx, 4 dx) below 0.3 and 0.6 m.
@@ -456,10 +457,10 @@ def test_the_summary_series_and_snapshots_tell_each_level(executable, tmp_path):
     summary = json.loads((tmp_path / "runs" / "few" / "summary.json").read_text())
     # The oil and 12 rows of 48 in the finest level, 8 of 24 and 7 of 12 below.
     assert summary["particles_per_level"] == [240 + 12 * 48, 8 * 24, 7 * 12]
-    series = np.loadtxt(tmp_path / "runs" / "few" / "series.csv", delimiter=",", skiprows=1)
-    header = (tmp_path / "runs" / "few" / "series.csv").read_text().splitlines()[0].split(",")
-    assert header[-3:] == ["level_0_particles", "level_1_particles", "level_2_particles"]
-    assert np.all(series[:, -3:] == [816, 192, 84])
+    series = read_table(tmp_path / "runs" / "few" / "series.csv")
+    assert list(series)[-3:] == ["level_0_particles", "level_1_particles", "level_2_particles"]
+    for level, count in enumerate((816, 192, 84)):
+        assert np.all(series[f"level_{level}_particles"] == count)
 
 
 @pytest.mark.slow

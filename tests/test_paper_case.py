@@ -7,6 +7,7 @@ import pytest
 
 from conftest import CASES, run_executable
 from pyslick import fay
+from pyslick.result import read_table
 
 
 #: D(t_f) of cr092 in docs/results.md (the double-precision build), in m, and how far a
@@ -33,14 +34,15 @@ def test_cr092_end_to_end(executable, tmp_path, precision):
     t = summary["end_time_s"]
     assert summary["fay_diameter_m"] == pytest.approx(
         2 * 1.14 * (0.15 * 9.81 * np.pi / 4 * t**2) ** 0.25, rel=1e-12)
-    series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1)
-    assert series.shape == (5848, 6)
-    assert series[0, 1] == pytest.approx(0.98)  # the outermost centres of the column
+    series = read_table(directory / "series.csv")
+    diameter, left, right = series["diameter_m"], series["left_front_m"], series["right_front_m"]
+    assert len(diameter) == 5848
+    assert diameter[0] == pytest.approx(0.98)  # the outermost centres of the column
     # The slick spreads, symmetric about the centre, and stays inside the tank.
-    assert np.all(np.diff(series[:, 1]) > -1e-3)
-    assert series[-1, 1] == pytest.approx(CR092_DIAMETER, rel=TOLERANCE[precision])
-    assert summary["diameter_m"] == series[-1, 1]
-    assert 10 - series[-1, 2] == pytest.approx(series[-1, 3] - 10, rel=0.05)
-    assert 0.0 < series[-1, 2] and series[-1, 3] < 20.0
-    particles = np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)
-    assert np.all(particles[:, 1] >= 0.5)  # no centre below the plane
+    assert np.all(np.diff(diameter) > -1e-3)
+    assert diameter[-1] == pytest.approx(CR092_DIAMETER, rel=TOLERANCE[precision])
+    assert summary["diameter_m"] == diameter[-1]
+    assert 10 - left[-1] == pytest.approx(right[-1] - 10, rel=0.05)
+    assert 0.0 < left[-1] and right[-1] < 20.0
+    particles = read_table(directory / "particles.csv")
+    assert np.all(particles["y_m"] >= 0.5)  # no centre below the plane

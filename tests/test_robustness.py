@@ -16,6 +16,7 @@ import pytest
 
 import pyslick
 from conftest import HANG_GUARD, run_executable, write_case, yield_the_processor
+from pyslick.result import read_table
 
 #: Coarse paper scene, long enough (4,000 steps, a few seconds) to interrupt.
 LONG_CASE = """
@@ -218,8 +219,8 @@ def test_health_checks_stop_with_a_diagnosis(executable, small_case, tmp_path, e
     assert summary["status"] == "unstable" and summary["diagnosis"] in message
     step = int(re.search(r"unstable at step (\d+)", message).group(1))
     assert summary["steps"] == step
-    series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1, ndmin=2)
-    assert series[-1, 0] < step * summary["time_step_s"] * (1 - 1e-9)  # to the last good step
+    time = read_table(directory / "series.csv")["time_s"]
+    assert time[-1] < step * summary["time_step_s"] * (1 - 1e-9)  # to the last good step
     assert len(np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)) == 100
     assert (directory / f"snapshot_{step:07d}.vtk").is_file()
     assert not list(directory.glob("*.part"))
@@ -249,8 +250,8 @@ def test_a_file_that_cannot_be_written_mid_run_keeps_the_rest(executable, small_
     summary = json.loads((directory / "summary.json").read_text())
     assert summary["status"] == "failed" and summary["steps"] == 40
     assert summary["diagnosis"] in message
-    series = np.loadtxt(directory / "series.csv", delimiter=",", skiprows=1, ndmin=2)
-    assert series[-1, 0] == pytest.approx(40 * summary["time_step_s"], rel=1e-12)
+    time = read_table(directory / "series.csv")["time_s"]
+    assert time[-1] == pytest.approx(40 * summary["time_step_s"], rel=1e-12)
     assert len(np.loadtxt(directory / "particles.csv", delimiter=",", skiprows=1)) == 100
     from pyslick.batch import is_finished
 

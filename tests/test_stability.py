@@ -10,6 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import HANG_GUARD, write_case
+from pyslick.result import read_table
 
 
 @pytest.mark.slow
@@ -44,24 +45,23 @@ def test_random_cases_finish_or_report_divergence(executable, tmp_path, spacing,
     assert completed.returncode in (0, 7), output
     assert "Fortran runtime error" not in output and "Backtrace" not in output
     if completed.returncode == 0:
-        series = np.loadtxt(tmp_path / "runs" / "stress" / "series.csv", delimiter=",",
-                            skiprows=1, ndmin=2)
-        assert np.all(np.isfinite(series))
-        particles = np.loadtxt(tmp_path / "runs" / "stress" / "particles.csv", delimiter=",",
-                               skiprows=1, ndmin=2)
-        assert np.all(np.isfinite(particles))
+        series = read_table(tmp_path / "runs" / "stress" / "series.csv")
+        assert all(np.all(np.isfinite(values)) for values in series.values())
+        particles = read_table(tmp_path / "runs" / "stress" / "particles.csv")
+        assert all(np.all(np.isfinite(values)) for values in particles.values())
         # Every particle is still there, none below the plane or beyond the side walls.
         side = round(1.0 / spacing)
-        assert particles.shape[0] == side * side
-        assert np.all(particles[:, 1] >= 0.5 - 1e-12)
-        assert np.all((particles[:, 0] >= 0) & (particles[:, 0] <= 20))
+        x = particles["x_m"]
+        assert len(x) == side * side
+        assert np.all(particles["y_m"] >= 0.5 - 1e-12)
+        assert np.all((x >= 0) & (x <= 20))
         # The scene is its own mirror image about the column's centre (x = 10 m), and every
         # term of the scheme is symmetric in a pair: the centre of mass stays there, the
         # horizontal momentum zero and the two fronts mirror each other, to round-off. The
         # sums run in cell order, left to right, so mirrored particles round differently,
         # and a splashing run (a time step past the stable one) amplifies that: 3e-9 m and
         # 1e-7 of the momentum's scale were seen; an asymmetric term gives percents.
-        mass, x, vx = particles[:, 7], particles[:, 0], particles[:, 2]
+        mass, vx = particles["mass_kg_m"], particles["vx_m_s"]
         assert abs((mass * x).sum() / mass.sum() - 10.0) < 1e-6
         assert abs((mass * vx).sum()) < 1e-5 * (mass * np.abs(vx)).sum() + 1e-12
         assert abs((10.0 - x.min()) - (x.max() - 10.0)) < 1e-6

@@ -3,6 +3,7 @@
 import numpy as np
 
 from conftest import run_executable, write_case
+from pyslick.result import read_table
 
 #: A 0.5 m column floating in 0.75 m of moving water, 4 m tank, dx = 0.05, 0.3 s.
 SCENE = """
@@ -22,19 +23,18 @@ def test_half_domain_matches_the_whole(executable, tmp_path):
         case = write_case(tmp_path, SCENE.format(symmetry=symmetry, name=name), f"{name}.nml")
         completed = run_executable(executable, case, tmp_path)
         assert completed.returncode == 0, completed.stderr
-        series[name] = np.loadtxt(tmp_path / "runs" / name / "series.csv", delimiter=",",
-                                  skiprows=1)
-        particles[name] = np.loadtxt(tmp_path / "runs" / name / "particles.csv",
-                                     delimiter=",", skiprows=1)
+        series[name] = read_table(tmp_path / "runs" / name / "series.csv")
+        particles[name] = read_table(tmp_path / "runs" / name / "particles.csv")
     half, whole = particles["half"], particles["whole"]
     # The half holds the whole's oil and water on its side of the plane (x > 2 m at t = 0),
     # and the plane's own particles (phase 4) instead of the left wall.
     for phase in (1, 2):
-        assert np.sum(half[:, 9] == phase) * 2 == np.sum(whole[:, 9] == phase)
-    assert np.sum(half[:, 9] == 4) > 0 and np.sum(whole[:, 9] == 4) == 0
+        assert np.sum(half["phase"] == phase) * 2 == np.sum(whole["phase"] == phase)
+    assert np.sum(half["phase"] == 4) > 0 and np.sum(whole["phase"] == 4) == 0
     # The slick spreads alike: D(t) within a millimetre (0.15 % of D) all along.
-    assert series["half"].shape == series["whole"].shape
-    assert np.abs(series["half"][:, 1] - series["whole"][:, 1]).max() < 1e-3
-    assert series["half"][-1, 1] > 0.6          # it did spread, from 0.45 m
+    d_half, d_whole = series["half"]["diameter_m"], series["whole"]["diameter_m"]
+    assert d_half.shape == d_whole.shape
+    assert np.abs(d_half - d_whole).max() < 1e-3
+    assert d_half[-1] > 0.6          # it did spread, from 0.45 m
     # No particle of the half crossed the plane.
-    assert half[half[:, 8] == 0, 0].min() > 2.0
+    assert half["x_m"][half["fixed"] == 0].min() > 2.0
