@@ -1,0 +1,64 @@
+"""The house's declarations that live in two places agree: docs/architecture.md's module
+table with the code's `use` lines, and the interactions of slick_phases with the rows of
+slick_pair_loops.fypp's INTERACTIONS."""
+
+from __future__ import annotations
+
+import re
+
+from conftest import ROOT
+
+FORTRAN = ROOT / "fortran"
+
+
+def _source(module: str) -> str:
+    for suffix in (".f90", ".fypp"):
+        path = FORTRAN / f"{module}{suffix}"
+        if path.is_file():
+            return path.read_text()
+    raise FileNotFoundError(module)
+
+
+def _uses(text: str) -> set[str]:
+    """The slick_ modules a source uses, without the slick_ prefix and without kinds."""
+    names = set(re.findall(r"^\s*use\s+slick_(\w+)", text, re.M | re.I))
+    return {name.lower() for name in names} - {"kinds"}
+
+
+def test_the_architecture_table_is_the_code():
+    table = (ROOT / "docs" / "architecture.md").read_text()
+    rows = re.findall(r"^\| `(slick_\w+)`(?:, `(slick_\w+)`)?(?: \(program\))? \| .* \| ?([\w, ]*?) ?\|$",
+                      table, re.M)
+    assert len(rows) >= 30
+    wrong = {}
+    for first, second, listed in rows:
+        for module in filter(None, (first, second)):
+            if module == "slick_build":
+                continue   # generated at build time: it uses nothing
+            documented = {name.strip() for name in listed.split(",") if name.strip()}
+            if second:
+                # A row of two modules lists what either uses.
+                actual = _uses(_source(first)) | _uses(_source(second))
+                actual -= {first[len("slick_"):], second[len("slick_"):]}
+            else:
+                actual = _uses(_source(module))
+            if documented != actual:
+                wrong[module] = (sorted(documented - actual), sorted(actual - documented))
+    assert not wrong, f"(listed but not used, used but not listed): {wrong}"
+
+
+def test_the_interactions_are_declared_alike():
+    phases = (FORTRAN / "slick_phases.f90").read_text()
+    constants = {int(k): name for name, k in
+                 re.findall(r"integer, parameter :: interaction_(\w+) = (\d+)", phases)
+                 if name not in ("none", "count")}
+    count = int(re.search(r"interaction_count = (\d+)", phases).group(1))
+    named = [constants[k] for k in range(1, count + 1)]
+    receives = re.search(r"partner_receives\(interaction_count\) = \[(.*?)\]", phases,
+                         re.S).group(1)
+    receives = [flag == ".true." for flag in re.findall(r"\.(?:true|false)\.", receives)]
+    loops = (FORTRAN / "slick_pair_loops.fypp").read_text()
+    block = loops[loops.index("#:set INTERACTIONS = ["):]
+    rows = re.findall(r"^  \('(\w+)', '(?:[^']|'')*',\s*&?\s*(True|False),", block, re.M)
+    assert [name for name, _ in rows] == named
+    assert [scatter == "True" for _, scatter in rows] == receives
