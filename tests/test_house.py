@@ -45,6 +45,12 @@ def test_the_architecture_table_is_the_code():
             if documented != actual:
                 wrong[module] = (sorted(documented - actual), sorted(actual - documented))
     assert not wrong, f"(listed but not used, used but not listed): {wrong}"
+    # "Each module uses only modules above it in this list".
+    above: set[str] = {"build"}
+    for first, second, listed in rows:
+        for name in (n.strip() for n in listed.split(",") if n.strip()):
+            assert name in above, f"{first} uses {name}, which the table lists below it"
+        above |= {m[len("slick_"):] for m in (first, second) if m}
 
 
 def test_the_interactions_are_declared_alike():
