@@ -6,7 +6,7 @@ each repeat; medians of the repeats. Issue 14 asks for this figure.
 
 About 20 min a repeat on this machine (2 cores). Run it on an otherwise idle machine:
 the figure is a wall time. Prints a table and writes benchmarks/circular_cost.json
-(docs/notes/2026-12-16-axis.md, "Cost", quotes it).
+(docs/performance.md quotes it).
 """
 
 from __future__ import annotations

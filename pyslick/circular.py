@@ -675,7 +675,8 @@ def _lattice(results: dict[str, Result]) -> list[str]:
              "dx, at each snapshot (1 on the starting lattice; the oil's rings thin as they "
              "spread, so its spacing falls as the slick does). A kernel that lets particles "
              "pair shows a median near 0.4-0.5: the cubic spline did "
-             "(docs/notes/2026-12-16-axis.md), the Wendland C2 kernel of the case does not.",
+             "(docs/model.md, the circular slick's kernel), the Wendland C2 kernel of the case "
+             "does not.",
              "", "| run | t / t_f | water: median | water: 10 % | oil: median | oil: 10 % |",
              "|---|---|---|---|---|---|"]
     for name in RESOLUTION:
@@ -841,7 +842,7 @@ def _conservation(results: dict[str, Result]) -> list[str]:
              "same at rest density (the oil the lattice placed; the difference is the oil's "
              "mean density change) and the cylinder's; and each run's time loop as it ran "
              "here, the runs one after the other or beside others on two cores (a run's own "
-             "speed on an idle machine is in docs/notes/2026-12-16-axis.md):", "",
+             "speed on an idle machine is benchmarks/circular_cost.py's, in docs/performance.md):", "",
              "| run | oil volume at the end (m3) | at rest density (m3) | change | cylinder (m3) | time loop (s) | threads | particle-steps/s |",
              "|---|---|---|---|---|---|---|---|"]
     for name in RESOLUTION + tuple(OTHERS) + DOMAIN[:1]:

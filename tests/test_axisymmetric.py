@@ -133,7 +133,7 @@ def test_pressure_and_continuity_of_rings_keep_the_energy_across_the_axis(probes
     # requires. An oil layer under water, densities off rest so that the pressures
     # differ, no gravity and no viscosity, the first three columns moving. (With r v_r
     # carried as the even function it is, the rate was up to 24 times their work: the
-    # energy the axis's jet grew from, docs/notes/2026-12-16-axis.md.)
+    # energy the axis's jet grew from: docs/model.md, the circular slick's continuity.)
     case = write_case(tmp_path, CIRCULAR.format(alpha=0.0))
     r, z, x, y, phase, density, mass, h = block(columns=12, rows=16)
     n, slots = r.size, x.size - r.size

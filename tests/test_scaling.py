@@ -110,7 +110,7 @@ TANK_AT_REST = """
 
 @pytest.mark.slow
 def test_a_thinner_hydrostatic_split_settles_a_deep_tank_at_rest(executable, tmp_path):
-    # Why cases/floating.nml takes the split at 3 dx (docs/notes/2026-12-22-scales.md):
+    # Why cases/floating.nml takes the split at 3 dx (docs/model.md, "The floating slick"):
     # the pressure the sums keep below the split, rho g 2D/3, stirs water at rest. With
     # none the water moves at 0.028 m/s rms, with D = 0.3 m at 0.014 and with D = 3 dx =
     # 0.12 m at 0.0034, against the heavy oil's buoyancy velocity of 0.2-0.44 m/s.
