@@ -241,7 +241,8 @@ contains
         write (detail, '(a,f0.2,a,f0.2,a)') 'the particles have ', mean, &
           ' neighbours on average, under &checks min_neighbours = ', limits%min_neighbours, &
           ' (the fluid flew apart or h collapsed)'
-        call fail(0, detail, 'reduce time_step or raise smoothing_ratio')
+        call fail(0, detail, 'reduce time_step, raise smoothing_ratio, or with few '// &
+                  'particles across the column reduce particle_spacing')
       else if (mean > limits%max_neighbours) then
         write (detail, '(a,f0.2,a,f0.2,a)') 'the particles have ', mean, &
           ' neighbours on average, over &checks max_neighbours = ', limits%max_neighbours, &

@@ -3,7 +3,8 @@
 !> the weight rho_s w g it holds, added to each particle instead. With the whole
 !> hydrostatic pressure in the sums, a particle's buoyancy is the sum's error on that
 !> pressure times the particles' disorder, which at the circular slick's axis was twice
-!> the buoyancy itself (docs/notes/2026-12-16-axis.md); split off, it is exact wherever the particles
+!> the buoyancy itself (docs/model.md, the hydrostatic split); split off, it is exact
+!> wherever the particles
 !> lie.
 !>
 !> The split's share w of the gradient is a smoothstep in the depth d below the level,

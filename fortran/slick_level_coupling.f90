@@ -20,7 +20,8 @@
 !> inside the fluid either, and the background pressure times it holds the particles in
 !> place like a solid's yield, against a heavy oil's small driving pressure Delta rho_w
 !> g h. Taken out, the heavy oil spreads, but water at rest is stirred, since the same
-!> response keeps the particles ordered (docs/notes/2026-12-22-scales.md).
+!> response keeps the particles ordered (docs/model.md, the pressure sum against a local
+!> reference).
 !>
 !> With the layer criterion or everywhere (`uncoupled_surface`), particles at a free
 !> surface are left as they are: their partners' first moment |E_a| h_a is about 0.6 in a
@@ -30,7 +31,7 @@
 !> the floating slick at dx = 0.08 m lost its surface pressure and the run stopped at
 !> 1.0 s. The bands by depth meet a free surface only where water rises through one, and
 !> couple it: left out, the floating slick's front's Froude number fell 10 %
-!> (docs/notes/2026-12-22-levels.md).
+!> (docs/model.md, the pressure sum where levels meet).
 !>
 !> The particles and their pairs are found at each build of the neighbour list; each
 !> such particle then sums its own pairs in a fixed order, so any thread count gives the

@@ -122,7 +122,8 @@ def document(results: dict[str, Result], figures: Path) -> list[str]:
     lines += ["", "The spread across the spills at each resolution, (largest - smallest) / "
               "mean, of all of them, of the paper's oil in its three columns, and of the "
               "oils in the 1 m column (the target: within 5 % at the finest, shrinking with "
-              "N; docs/model.md, "The floating slick", and docs/convergence.md for what holds the heavy oils):", "",
+              "N; docs/model.md, 'The floating slick', and docs/convergence.md for what "
+              "holds the heavy oils):", "",
               "| N | spills | extent/h0 at t_f | extent/h0 at 5 t_f | k1 | front Fr |",
               "|---|---|---|---|---|---|"]
     groups = {"all": SPILLS, "columns": [s for s in SPILLS if s[0] == 850.0],

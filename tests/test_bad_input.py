@@ -48,6 +48,11 @@ BAD_CASES = [
      ["&scene", "particle_spacing", "> 0"]),
     ("too_coarse_for_sph", "&scene particle_spacing = 0.7 /", 5,
      ["&scene", "particle_spacing", "at least 2 particles across the column", "0.7"]),
+    # 0.5 m: two particles across the paper's column each way, which passed and then
+    # stopped for want of neighbours; 0.34 m (three) stopped at 0.66 s; 0.25 m (four) runs.
+    ("too_few_along_the_column", "&scene particle_spacing = 0.5 /", 5,
+     ["&scene", "particle_spacing", "at least 4 particles along the column's longer side",
+      "0.5"]),
     ("column_outside_tank", "&scene column_centre = 19.8 /", 5,
      ["&scene", "column_centre", "inside 0 <= x <= tank_length"]),
     ("column_above_tank", "&scene column_height = 1.2 /", 5,
