@@ -174,6 +174,14 @@ class Case:
         groups["output"]["run_name"] = name
         return Case(groups, name=name, source=self.source, overridden=overridden)
 
+    def without(self, name: str) -> "Case":
+        """A copy that leaves `name` to the solver's default (the file's value dropped)."""
+        groups = copy.deepcopy(self.groups)
+        group = case_variables().get(ALIASES.get(name, name))
+        if group in groups:
+            groups[group] = {k: v for k, v in groups[group].items() if k != name}
+        return Case(groups, name=self.name, source=self.source, overridden=self.overridden)
+
     def blame(self, error: CaseError) -> CaseError:
         """`error` (the solver's message about this case) naming the override that set the
         variable it is about, when an override did: ``FILE, override cr=1.5: &boundary:

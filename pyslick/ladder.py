@@ -208,6 +208,9 @@ def plan(case: Case | str | os.PathLike[str], spacings, end_time_in_t_f: float |
         case = Case.load(case)
     if end_time_in_t_f is not None:
         overrides["end_time_in_t_f"] = end_time_in_t_f
+        # The end asked for in t_f, not an end_time the file states (which would win).
+        if "end_time" not in overrides:
+            case = case.without("end_time")
     if overrides:
         case = case.replace(**overrides)
     return case, spacings, _chosen(case, quantities)

@@ -83,6 +83,17 @@ def test_a_ladder_that_cannot_be_is_refused_before_any_run(tmp_path, arguments, 
     assert not any(tmp_path.iterdir())
 
 
+def test_the_end_in_t_f_wins_over_the_end_time_a_case_states():
+    import pyslick.ladder as ladder
+    from pyslick.case import Case
+
+    circular = Case.load(CASES / "circular.nml")      # it states end_time = 8 t_f
+    assert circular.get("end_time") is not None
+    case, _, names = ladder.plan(circular, [0.08, 0.04], end_time_in_t_f=5.0)
+    assert case.get("end_time") is None and case.get("end_time_in_t_f") == 5.0
+    assert names[-3:] == ["extent(5 t_f)", "Froude(2-5 t_f)", "k1"]
+
+
 def test_the_quantities_follow_the_case_end_and_water():
     import pyslick.ladder as ladder
     from pyslick.case import Case
