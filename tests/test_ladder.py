@@ -16,6 +16,7 @@ from pyslick import fay
 from pyslick.convergence import grid_convergence
 
 
+@pytest.mark.slow
 def test_converge_gives_the_procedure_on_the_runs_own_series(tmp_path):
     import pyslick.ladder as ladder
 

@@ -68,6 +68,7 @@ CIRCULAR_CASE = """
 """
 
 
+@pytest.mark.slow
 def test_the_circular_slick_restarts_bit_identically(executable, tmp_path):
     # Its axis images (which particle each mirrors) are part of the state.
     def case(name, end_time, checkpoint=0):
@@ -99,6 +100,7 @@ def test_python_resume_matches_the_executable(executable, tmp_path):
         result.summary["particle_steps_per_second"], rel=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signal_number", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_run_keeps_its_results_and_resumes(executable, tmp_path, signal_number):
     case = long_case(tmp_path, "stopped", progress=True)

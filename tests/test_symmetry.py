@@ -1,6 +1,7 @@
 """A mirror-symmetric scene run by halves against a symmetry plane gives the full run."""
 
 import numpy as np
+import pytest
 
 from conftest import run_executable, write_case
 from pyslick.result import read_table
@@ -17,6 +18,7 @@ SCENE = """
 """
 
 
+@pytest.mark.slow
 def test_half_domain_matches_the_whole(executable, tmp_path):
     series, particles = {}, {}
     for name, symmetry in (("half", ".true."), ("whole", ".false.")):
