@@ -304,3 +304,49 @@ def test_plot_of_a_folder_that_does_not_exist_says_so(tmp_path):
     assert completed.stderr.strip().splitlines() == [
         f"pyslick: error: {tmp_path / 'nonexistent'}: no such directory (a run directory, "
         "e.g. runs/cr092)"]
+
+
+@pytest.mark.parametrize("fault", ["missing_file", "bad_syntax", "bad_value", "output_failed",
+                                   "unfinished_run"])
+def test_one_status_per_fault_at_every_entry_point(executable, tmp_path, fault):
+    # The README's status table (the solver's, test above): each of these faults exits with
+    # its one status from the executable and `python -m pyslick run`, and raises in Python
+    # the exception the table names, carrying the same status.
+    from pyslick.errors import STATUSES
+
+    code = STATUSES[fault][0]
+    short = "&time time_step = 5.0e-4, end_time = 0.002 /\n&output progress = .false. /\n"
+    if fault == "missing_file":
+        case, exception = tmp_path / "nowhere.nml", pyslick.CaseError
+    elif fault == "bad_syntax":
+        case = write_case(tmp_path, short + "&boundary restitution = 'abc' /\n")
+        exception = pyslick.CaseError
+    elif fault == "bad_value":
+        case = write_case(tmp_path, short + "&boundary restitution = 1.5 /\n")
+        exception = pyslick.CaseError
+    elif fault == "output_failed":
+        blocker = tmp_path / "blocked"
+        blocker.write_text("a file where the output root should be")
+        case = write_case(tmp_path, short.replace("progress = .false.",
+                                                  f"progress = .false., output_root = '{blocker}'"))
+        exception = pyslick.OutputError
+    else:
+        case = write_case(tmp_path, short.replace("progress = .false.",
+                                                  "progress = .false., output_root = 'runs'"))
+        stopped = tmp_path / "runs" / "case"
+        stopped.mkdir(parents=True)
+        (stopped / "summary.json").write_text('{"status": "interrupted"}')
+        exception = pyslick.UnfinishedRunError
+    completed = subprocess.run([str(executable), str(case)], cwd=tmp_path, capture_output=True,
+                               text=True)
+    assert completed.returncode == code, completed.stderr
+    completed = subprocess.run([sys.executable, "-m", "pyslick", "run", str(case), "--quiet"],
+                               cwd=tmp_path, capture_output=True, text=True)
+    assert completed.returncode == code, completed.stderr
+    assert len(completed.stderr.strip().splitlines()) == 1 and "Traceback" not in completed.stderr
+    with pytest.raises(exception) as raised:
+        if fault == "unfinished_run":
+            pyslick.run(case, quiet=True, output_root=str(tmp_path / "runs"))
+        else:
+            pyslick.run(case, quiet=True)
+    assert raised.value.status == code
