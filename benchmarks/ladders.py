@@ -4,7 +4,7 @@ For each model in MODELS it runs (or reuses, under --root) the ladder and copies
 convergence.json to benchmarks/ladders/<model>.json; `table` makes the README's table
 from those files, and tests/test_readme.py checks the README against it.
 
-    python benchmarks/ladders.py                 # every model; about 2 h on two cores
+    python benchmarks/ladders.py                 # every model; hours (each slick's 0.02 m run ~1 h)
     python benchmarks/ladders.py --models cr092 cr092_reduced
     python benchmarks/ladders.py --table         # the table from the stored files only
 """
