@@ -198,9 +198,17 @@ class Case:
     def check(self) -> None:
         """Let the solver check the case as it would run it; raise CaseError (naming the
         override where one set the variable at fault)."""
+        self._through_solver(check_file)
+
+    def effective(self) -> f90nml.Namelist:
+        """Every variable as the solver would run the case, defaults filled in; raises
+        CaseError as check does."""
+        return self._through_solver(effective_case)
+
+    def _through_solver(self, reader):
         with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
             try:
-                check_file(self.write(Path(scratch) / "case.nml"), self.label)
+                return reader(self.write(Path(scratch) / "case.nml"), self.label)
             except CaseError as error:
                 raise self.blame(error) from None
 

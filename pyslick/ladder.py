@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from . import analysis, fay
-from .case import Case, effective_case, solver_digest
+from .case import Case, solver_digest
 from .convergence import Convergence, LadderError, grid_convergence
 from .errors import CaseError
 from .result import Result, load_result
@@ -127,13 +127,7 @@ FROUDE_WINDOW, K1_MARGIN = (2.0, 5.0), 1.0
 def available_quantities(case: Case) -> list[str]:
     """The quantities `case`'s runs will have, from its effective values (its end time in
     t_f, its water), before any run."""
-    import tempfile
-
-    with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
-        try:
-            values = effective_case(case.write(Path(scratch) / "case.nml"), case.label)
-        except CaseError as error:
-            raise case.blame(error) from None
+    values = case.effective()
     scene, fluid = values["scene"], values["fluid"]
     t_f = fay.phase_end_time(scene["column_height"], fluid["oil_density"],
                              fluid["water_density"], fluid["gravity"])

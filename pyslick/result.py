@@ -29,7 +29,9 @@ def field_name(header: str) -> str:
 
 def read_table(path: Path) -> dict[str, np.ndarray]:
     """A CSV file the solver writes, as arrays by the column's header name."""
-    header, data = _read_columns(path)
+    with path.open(newline="") as stream:
+        header = next(csv.reader(stream))
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return {name: data[:, k] for k, name in enumerate(header)}
 
 
@@ -191,13 +193,6 @@ class Result:
         from .plot import plot_profile
 
         return plot_profile([self], ax=ax, path=path)
-
-
-def _read_columns(path: Path) -> tuple[list[str], np.ndarray]:
-    with path.open(newline="") as stream:
-        header = next(csv.reader(stream))
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return header, data
 
 
 _VTK_NUMBER = re.compile(r"[-+]?\d+\.\d+E[-+]\d+")
