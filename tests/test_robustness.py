@@ -361,7 +361,8 @@ def test_progress_tells_how_far_the_run_is(executable, tmp_path, capsys):
         pyslick.run(case, quiet=True, threads=1, output_root=str(tmp_path / "runs"))
     lines = capsys.readouterr().out.splitlines()
     assert progress() is None
-    running = [line for line in lines if ": running, " in line]
+    # (a line drawn after the last step, while the run writes its output, has no step)
+    running = [line for line in lines if ": running, " in line and " % (step " in line]
     assert len(running) >= 2, lines
     assert re.search(r"running, \d+ s so far, \d+ % \(step \d+ of \d+\)$", running[0])
     assert re.search(r", \d+ % \(step \d+ of \d+, [\d.e+]+ steps/s, about \d+ s left\)$",
