@@ -4,6 +4,7 @@ from the executable, the same message as an exception from Python, no traceback.
 import re
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -306,47 +307,139 @@ def test_plot_of_a_folder_that_does_not_exist_says_so(tmp_path):
         "e.g. runs/cr092)"]
 
 
-@pytest.mark.parametrize("fault", ["missing_file", "bad_syntax", "bad_value", "output_failed",
-                                   "unfinished_run"])
+#: Each fault of the README's status table (fortran/slick_status.f90) but "ok", provoked
+#: by the test below at every entry point that can meet it.
+FAULTS = ["usage", "missing_file", "bad_syntax", "bad_value", "output_failed", "unstable",
+          "no_bracket", "interrupted", "unfinished_run"]
+SHORT = "&time time_step = 5.0e-4, end_time = 0.002 /\n&output progress = .false. /\n"
+#: Coarse, undamped and with a time step past the limit: a health check stops it.
+DIVERGING = ("&scene particle_spacing = 0.1 /\n&sph av_alpha = 0.0, renormalise_every = 0 /\n"
+             "&time time_step = 0.02, end_time = 2.0 /\n&output progress = .false. /\n")
+#: A few seconds of the coarse paper scene: long enough to interrupt.
+INTERRUPTIBLE = ("&scene particle_spacing = 0.05 /\n&time time_step = 2.5e-4, end_time = 2.0 /\n"
+                 "&output progress = .true. /\n")
+#: A drop too small to reach 2 m at any CR (tests/test_calibrate.py).
+UNREACHABLE = ("&scene particle_spacing = 0.1 /\n&time time_step = 5.0e-4, end_time = 0.5 /\n"
+               "&boundary plane_count = 3, plane_x = 0.0, 20.0, 0.0, plane_y = 0.0, 0.0, 0.2,\n"
+               "  plane_normal_x = 1.0, -1.0, 0.0, plane_normal_y = 0.0, 0.0, 1.0 /\n"
+               "&output progress = .false. /\n")
+
+
+def test_the_faults_walked_are_the_readme_table():
+    from pyslick.errors import STATUSES
+
+    table = re.findall(r"^\| (\d+) \| ", (ROOT / "README.md").read_text(), flags=re.M)
+    assert sorted(int(code) for code in table) == sorted(code for code, _ in STATUSES.values())
+    assert sorted(FAULTS) == sorted(name for name in STATUSES if name != "ok")
+
+
+def _interrupted(command: list[str], cwd) -> subprocess.CompletedProcess:
+    """`command` stopped by SIGINT once its progress shows the time loop running."""
+    import signal
+
+    process = subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    while "%" not in process.stdout.readline():
+        assert process.poll() is None, process.stderr.read()
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=120)
+    return subprocess.CompletedProcess(command, process.returncode, stdout, stderr)
+
+
+def _interrupt_in_process(case, output_root) -> None:
+    """pyslick.run(case), interrupted by a SIGINT to this process once its loop runs."""
+    import os
+    import signal
+    import threading
+
+    from pyslick.runner import progress
+
+    def interrupt() -> None:
+        while progress() is None or progress()[0] < 10:
+            time.sleep(0.01)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt, daemon=True).start()
+    pyslick.run(case, quiet=True, threads=1, output_root=str(output_root))
+
+
+@pytest.mark.parametrize("fault", [pytest.param(fault, marks=pytest.mark.slow)
+                                   if fault in ("no_bracket", "interrupted") else fault
+                                   for fault in FAULTS])
 def test_one_status_per_fault_at_every_entry_point(executable, tmp_path, fault):
-    # The README's status table (the solver's, test above): each of these faults exits with
-    # its one status from the executable and `python -m pyslick run`, and raises in Python
-    # the exception the table names, carrying the same status.
+    # The README's status table: each fault exits with its one status from the executable
+    # and `python -m pyslick`, and raises in Python the exception the table names,
+    # carrying the same status. (No checkpoint to resume from is the usage status's one
+    # fault a case can provoke; calibrate is Python's only.)
     from pyslick.errors import STATUSES
 
     code = STATUSES[fault][0]
-    short = "&time time_step = 5.0e-4, end_time = 0.002 /\n&output progress = .false. /\n"
+    solver, command = [str(executable)], [sys.executable, "-m", "pyslick", "run"]
     if fault == "missing_file":
         case, exception = tmp_path / "nowhere.nml", pyslick.CaseError
+    elif fault == "usage":
+        case, exception = write_case(tmp_path, SHORT), pyslick.NoCheckpointError
+        solver, command = solver + ["--resume"], command + ["--resume"]
     elif fault == "bad_syntax":
-        case = write_case(tmp_path, short + "&boundary restitution = 'abc' /\n")
+        case = write_case(tmp_path, SHORT + "&boundary restitution = 'abc' /\n")
         exception = pyslick.CaseError
     elif fault == "bad_value":
-        case = write_case(tmp_path, short + "&boundary restitution = 1.5 /\n")
+        case = write_case(tmp_path, SHORT + "&boundary restitution = 1.5 /\n")
         exception = pyslick.CaseError
     elif fault == "output_failed":
         blocker = tmp_path / "blocked"
         blocker.write_text("a file where the output root should be")
-        case = write_case(tmp_path, short.replace("progress = .false.",
+        case = write_case(tmp_path, SHORT.replace("progress = .false.",
                                                   f"progress = .false., output_root = '{blocker}'"))
         exception = pyslick.OutputError
+    elif fault == "unstable":
+        case, exception = write_case(tmp_path, DIVERGING), pyslick.SimulationError
+    elif fault == "no_bracket":
+        from pyslick.calibrate import CalibrationError
+
+        case, exception, solver = write_case(tmp_path, UNREACHABLE), CalibrationError, None
+        command = [sys.executable, "-m", "pyslick", "calibrate", "--target", "2.0"]
+    elif fault == "interrupted":
+        case, exception = write_case(tmp_path, INTERRUPTIBLE), pyslick.RunInterrupted
     else:
-        case = write_case(tmp_path, short.replace("progress = .false.",
+        case = write_case(tmp_path, SHORT.replace("progress = .false.",
                                                   "progress = .false., output_root = 'runs'"))
         stopped = tmp_path / "runs" / "case"
         stopped.mkdir(parents=True)
         (stopped / "summary.json").write_text('{"status": "interrupted"}')
         exception = pyslick.UnfinishedRunError
-    completed = subprocess.run([str(executable), str(case)], cwd=tmp_path, capture_output=True,
-                               text=True)
-    assert completed.returncode == code, completed.stderr
-    completed = subprocess.run([sys.executable, "-m", "pyslick", "run", str(case), "--quiet"],
-                               cwd=tmp_path, capture_output=True, text=True)
-    assert completed.returncode == code, completed.stderr
-    assert len(completed.stderr.strip().splitlines()) == 1 and "Traceback" not in completed.stderr
+    for k, entry in enumerate((solver, command)):
+        if entry is None:
+            continue
+        # Each entry point its own runs/ (a run one left unfinished would be the next's
+        # fault), but the unfinished run's, which is the fault.
+        cwd = tmp_path if fault == "unfinished_run" else tmp_path / f"entry{k}"
+        cwd.mkdir(exist_ok=True)
+        if fault == "interrupted":
+            completed = _interrupted(entry + [str(case)], cwd)
+        else:
+            quiet = ["--quiet"] if entry is command and fault != "no_bracket" else []
+            completed = subprocess.run(entry + [str(case)] + quiet, cwd=cwd,
+                                       capture_output=True, text=True)
+        assert completed.returncode == code, completed.stderr
+        errors = completed.stderr.strip().splitlines()
+        assert "Traceback" not in completed.stderr and "Backtrace" not in completed.stderr
+        assert errors[-1].startswith(("pyslick: error: ", "slick_sph: error: ")), errors
+        if entry is command:
+            assert len(errors) == 1, errors
     with pytest.raises(exception) as raised:
         if fault == "unfinished_run":
             pyslick.run(case, quiet=True, output_root=str(tmp_path / "runs"))
+        elif fault == "usage":
+            pyslick.run(case, quiet=True, resume=True, output_root=str(tmp_path / "py"))
+        elif fault == "unstable":
+            pyslick.run(case, quiet=True, output_root=str(tmp_path / "py"))
+        elif fault == "no_bracket":
+            from pyslick.calibrate import calibrate
+
+            calibrate(case, target=2.0, output_root=tmp_path / "py")
+        elif fault == "interrupted":
+            _interrupt_in_process(case, tmp_path / "py")
         else:
             pyslick.run(case, quiet=True)
     assert raised.value.status == code
