@@ -25,8 +25,10 @@ module slick_api
 
 contains
 
-  !> Read and run a case file; `label` is how messages name it, `quiet` /= 0 silences
-  !> the progress lines, `resume` /= 0 goes on from the run directory's checkpoint.
+  !> Read and run a case file; `label` is how messages name it. `quiet` 0 writes the
+  !> lines the executable writes, 1 none, 2 the header and warnings as pyslick's and no
+  !> progress lines (Python draws them from `progress`). `resume` /= 0 goes on from the
+  !> run directory's checkpoint.
   !> `directory` is the run directory written. Python's other threads run meanwhile.
   subroutine run(path, label, quiet, resume, overwrite, status, message, directory)
     !f2py threadsafe
@@ -41,8 +43,9 @@ contains
     directory = ''
     call read_case(path, label, case, code, message)
     if (code == status_ok) then
-      if (quiet /= 0) case%output%progress = .false.
-      call run_case(case, resume /= 0, overwrite /= 0, record, code, message)
+      if (quiet == 1) case%output%progress = .false.
+      call run_case(case, resume /= 0, overwrite /= 0, record, code, message, 'pyslick', &
+                    caller_draws_progress=quiet == 2)
       directory = record%directory
     end if
     status = code

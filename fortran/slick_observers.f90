@@ -76,6 +76,10 @@ module slick_observers
   !> The observers' own state over a run.
   type :: run_observers
     logical :: echo = .false.                !< progress lines and warnings on standard output
+    !> False when the caller draws the progress itself from slick_progress (pyslick.run):
+    !> the run's header and warnings are still written, under the caller's name.
+    logical :: step_lines = .true.
+    character(len=16) :: speaker = 'slick_sph'  !< the program the header names
     integer :: total_steps = 1
     integer(i8) :: clock_start = 0, clock_rate = 1   !< the run's start, for elapsed times
     integer(i8) :: loop_start = 0            !< the time loop's start
@@ -155,7 +159,7 @@ contains
         if (status /= status_ok) return
       end if
       call publish_progress(step, watch%total_steps)
-      if (watch%echo .and. int(step, i8) * watch%progress_lines >= &
+      if (watch%echo .and. watch%step_lines .and. int(step, i8) * watch%progress_lines >= &
           int(watch%next_progress, i8) * watch%total_steps) then
         call progress_line(watch, state, record)
         watch%next_progress = watch%next_progress + 1

@@ -48,10 +48,15 @@ contains
   !> holds an unfinished run (status_unfinished_run) unless `overwrite`. Ctrl-C or SIGTERM
   !> stop the run after the step in progress: it writes its results so far (summary
   !> status "interrupted") and a checkpoint to resume from, and returns
-  !> status_interrupted.
-  subroutine run_case(case, resume, overwrite, record, status, message)
+  !> status_interrupted. A `speaker` names the program in the run's header (slick_sph
+  !> by default); with `caller_draws_progress` the progress lines are left to the caller,
+  !> which reads them from slick_progress.
+  subroutine run_case(case, resume, overwrite, record, status, message, speaker, &
+                      caller_draws_progress)
     type(case_config), intent(in) :: case
     logical, intent(in) :: resume, overwrite
+    character(len=*), intent(in), optional :: speaker
+    logical, intent(in), optional :: caller_draws_progress
     type(run_record), intent(out) :: record
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
@@ -61,6 +66,8 @@ contains
     status = status_ok
     message = ''
     watch%echo = case%output%progress
+    if (present(speaker)) watch%speaker = speaker
+    if (present(caller_draws_progress)) watch%step_lines = .not. caller_draws_progress
     if (watch%echo .and. output_is_terminal()) watch%progress_lines = 100
     call system_clock(watch%clock_start, watch%clock_rate)
     call set_up_scene(case, state, record)
@@ -81,13 +88,15 @@ contains
       end if
       record%resumed_from_step = state%step
     end if
-    if (watch%echo) write (output_unit, '(a,i0,a,i0,a,i0,a)') 'slick_sph: ', &
+    if (watch%echo) write (output_unit, '(a,i0,a,i0,a,i0,a)') trim(watch%speaker)//': ', &
       record%oil_particles, ' oil and ', record%water_particles, ' water particles, ', &
       watch%total_steps, ' steps'
     if (watch%echo .and. resume) write (output_unit, '(a,i0)') &
       '  resumed from the checkpoint of step ', state%step
     if (watch%echo .and. len_trim(record%threads_warning) > 0) write (output_unit, '(a)') &
       'warning: '//trim(record%threads_warning)
+    ! Before a caller's own progress lines, which another runtime writes.
+    if (watch%echo) flush (output_unit)
 
     call time_loop(case, state, record, watch, status, message)
     call keep_what_stopped(case, state, record, watch, status, message)

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
+import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -47,16 +50,20 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
                                 or threads < 1):
         raise CaseError(f"{case.label}: threads={threads!r}: give a whole number >= 1")
+    shown = not quiet and case.get("progress", True)
     with tempfile.TemporaryDirectory(prefix="pyslick-") as scratch:
         # The solver checks the run name; the scratch file only needs a name of its own.
         path = case.write(Path(scratch) / f"{case.name.replace('/', '_')}.nml")
-        with solver_lock:
+        with solver_lock, ProgressDisplay(case.label, shown) as display:
             # 0: the run chooses (OMP_NUM_THREADS if set, else the idle processors and
             # its size).
             api.set_threads(threads or 0)
-            # The solver runs without the GIL (f2py threadsafe): other threads go on.
+            # The solver runs without the GIL (f2py threadsafe): other threads go on,
+            # the display among them. It writes the run's header; the display its steps.
             status, message, directory = api.run(_c_text(path), _c_text(case.label),
-                                                 int(quiet), int(resume), int(overwrite))
+                                                 QUIET if not shown else CALLER_DRAWS,
+                                                 int(resume), int(overwrite))
+            display.ended(completed=status == 0)
     if status != 0:
         if resume and status == STATUS_USAGE:
             # A run's only usage fault is a resume with nothing to resume from.
@@ -65,6 +72,84 @@ def run(case: Case | str | os.PathLike[str], *, quiet: bool = False, threads: in
         raise (case.blame(error) if isinstance(error, CaseError) else error) from None
     # The files are the one way results come back: the same as the executable's.
     return load_result(_text(directory))
+
+
+#: slick_api's `run`: no lines at all, or the header's without the progress lines.
+QUIET, CALLER_DRAWS = 1, 2
+#: Where standard output is not a terminal: a line at each tenth of the run, and one at
+#: least every so many seconds.
+LINE_EVERY_S = 20.0
+
+
+class ProgressDisplay:
+    """The progress of the run in progress in this process, drawn from another thread
+    while it runs: a tqdm bar on a terminal or in a notebook (percentage, steps per second,
+    time left); elsewhere (a file, a pipe) a line at each tenth of the run and at least
+    every LINE_EVERY_S seconds, with the same figures."""
+
+    def __init__(self, label: str, shown: bool, poll_s: float = 0.1) -> None:
+        self.label, self.shown, self.poll_s = label, shown, poll_s
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._bar = None
+        self._reached: tuple[int, int] | None = None
+
+    def __enter__(self) -> "ProgressDisplay":
+        if self.shown:
+            self._thread = threading.Thread(target=self._draw, daemon=True)
+            self._thread.start()
+        return self
+
+    def ended(self, completed: bool) -> None:
+        """The run returned: stop drawing; a completed run's bar shows its last step."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        if self._bar is not None:
+            if completed:
+                self._bar.update(self._bar.total - self._bar.n)
+            self._bar.close()
+            self._bar = None
+
+    def __exit__(self, *exc: object) -> None:
+        self.ended(completed=False)
+
+    def _draw(self) -> None:
+        drawn = sys.stdout.isatty() or "ipykernel" in sys.modules
+        tenth, last_line = 1, time.monotonic()
+        paced: tuple[int, float] | None = None
+        while not self._stop.wait(self.poll_s):
+            reached = progress()
+            if reached is None:
+                continue
+            step, total = reached
+            if drawn:
+                if self._bar is None:
+                    from tqdm.auto import tqdm
+
+                    # (a terminal that reports no width, as a bare pseudo-terminal does,
+                    # gets no bar from tqdm: give it the usual 80 by 24)
+                    sized = sys.stdout.isatty() and os.get_terminal_size().columns > 0
+                    # (the file's name: a bar's width is the terminal's)
+                    self._bar = tqdm(total=total, initial=step,
+                                     desc=f"pyslick: {Path(self.label).name}",
+                                     unit="step", file=sys.stdout,
+                                     **({"dynamic_ncols": True} if sized
+                                        else {"ncols": 80, "nrows": 24}))
+                self._bar.update(step - self._bar.n)
+                continue
+            now = time.monotonic()
+            if paced is None:
+                paced = (step, now)
+            if 10 * step >= tenth * total or now - last_line >= LINE_EVERY_S:
+                line = f"pyslick: {self.label}: {100 * step / total:.0f} % (step {step} of {total}"
+                if step > paced[0]:
+                    pace = (step - paced[0]) / (now - paced[1])
+                    line += f", {pace:.3g} steps/s, about {(total - step) / pace:.0f} s left"
+                print(line + ")", flush=True)
+                while 10 * step >= tenth * total:
+                    tenth += 1
+                last_line = now
 
 
 def progress() -> tuple[int, int] | None:

@@ -367,7 +367,28 @@ def test_progress_tells_how_far_the_run_is(executable, tmp_path, capsys):
     assert re.search(r"running, \d+ s so far, \d+ % \(step \d+ of \d+\)$", running[0])
     assert re.search(r", \d+ % \(step \d+ of \d+, [\d.e+]+ steps/s, about \d+ s left\)$",
                      running[-1]), running
-    # Through a pseudo-terminal (util-linux `script`): carriage returns, one line.
+    # pyslick.run draws its own progress (the solver writes only the header, as
+    # pyslick's): off a terminal a line at each tenth with the pace and the time left...
+    drawn = long_case(tmp_path, "d", 1.5, progress=True)
+    piped = subprocess.run([sys.executable, "-m", "pyslick", "run", str(drawn)], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=HANG_GUARD)
+    assert piped.returncode == 0, piped.stderr
+    lines = piped.stdout.splitlines()
+    assert lines[0] == "pyslick: 400 oil and 0 water particles, 6000 steps", lines
+    tenths = [line for line in lines if line.startswith(f"pyslick: {drawn}: ")]
+    assert len(tenths) >= 5 and not any("slick_sph" in line for line in lines), lines
+    assert re.search(r": \d+ % \(step \d+ of 6000, [\d.e+]+ steps/s, about \d+ s left\)$",
+                     tenths[-1]), tenths
+    # ... and on a terminal (a bare pseudo-terminal, no size) tqdm's bar, redrawn in place.
+    barred = subprocess.run(["script", "-qec", f"{sys.executable} -m pyslick run {drawn} "
+                             "--overwrite", "/dev/null"], cwd=tmp_path, capture_output=True,
+                            timeout=HANG_GUARD)
+    assert barred.returncode == 0, barred.stdout
+    bar = [line for line in barred.stdout.decode().split("\n") if "step/s]" in line]
+    assert len(bar) == 1 and bar[0].count("\r") >= 3, barred.stdout
+    assert re.search(r"pyslick: d.nml: 100%\|.*\| 6000/6000 ", bar[0])
+    # The executable through a pseudo-terminal (util-linux `script`): carriage returns,
+    # one line.
     shown = long_case(tmp_path, "q", 0.2, progress=True)
     # (bytes: text mode would turn the carriage returns into newlines)
     terminal = subprocess.run(["script", "-qec", f"{executable} {shown}", "/dev/null"],
