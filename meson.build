@@ -137,5 +137,6 @@ py.install_sources(
   'pyslick/convergence.py',
   'pyslick/ladder.py',
   'pyslick/batch.py',
+  'pyslick/ticker.py',
   'pyslick/plot.py',
   subdir: 'pyslick')

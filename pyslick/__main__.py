@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Any, Sequence
@@ -142,37 +141,39 @@ def _stage(what: str, every: float = STAGE_HEARTBEAT_S):
     """One line when a stage of a long command starts, one every `every` seconds while it
     runs and one when it ends, with its time: a quiet command still says what it is
     doing, and that it is alive."""
+    from .batch import batch_progress
+    from .runner import progress
+    from .ticker import ticking
+
     start = time.monotonic()
     print(f"pyslick: {what}: started", flush=True)
-    finished = threading.Event()
+    before = None
 
     def heartbeat() -> None:
-        from .runner import progress
+        nonlocal before
+        now = time.monotonic()
+        line = f"pyslick: {what}: running, {now - start:.0f} s so far"
+        reached, batch = progress(), batch_progress()
+        if reached is None and batch is not None and batch[0] > 0:
+            # Runs in worker processes (a sweep, a ladder, a study): how much of their
+            # steps is done, and the time left at the stage's pace so far.
+            done, runs_finished, runs = batch
+            line += (f", {100 * done:.0f} % ({runs_finished} of {runs} runs finished), "
+                     f"about {(now - start) * (1 - done) / done:.0f} s left")
+        if reached is not None:
+            # A run in this process (the slicks' stages): how far, its pace since the
+            # line before, and the time left at that pace.
+            step, total = reached
+            line += f", {100 * step / total:.0f} % (step {step} of {total}"
+            if before is not None and before[1] == total and step > before[0]:
+                pace = (step - before[0]) / (now - before[2])
+                line += f", {pace:.3g} steps/s, about {(total - step) / pace:.0f} s left"
+            line += ")"
+            before = (step, total, now)
+        print(line, flush=True)
 
-        before = None
-        while not finished.wait(every):
-            now = time.monotonic()
-            line = f"pyslick: {what}: running, {now - start:.0f} s so far"
-            reached = progress()
-            if reached is not None:
-                # A run in this process (the slicks' stages): how far, its pace since the
-                # line before, and the time left at that pace.
-                step, total = reached
-                line += f", {100 * step / total:.0f} % (step {step} of {total}"
-                if before is not None and before[1] == total and step > before[0]:
-                    pace = (step - before[0]) / (now - before[2])
-                    line += f", {pace:.3g} steps/s, about {(total - step) / pace:.0f} s left"
-                line += ")"
-                before = (step, total, now)
-            print(line, flush=True)
-
-    beat = threading.Thread(target=heartbeat, daemon=True)
-    beat.start()
-    try:
+    with ticking(every, heartbeat):
         yield
-    finally:
-        finished.set()
-        beat.join()
     print(f"pyslick: {what}: done in {time.monotonic() - start:.0f} s", flush=True)
 
 
@@ -208,8 +209,9 @@ def command_validate(args: argparse.Namespace) -> int:
     """The floating and circular slicks' studies and docs/validation.md."""
     from .studies import validate
 
-    path = validate(Path(args.output_root), workers=args.workers, long=args.long,
-                    study=args.study)
+    with _stage(f"the validation studies ({args.study})"):
+        path = validate(Path(args.output_root), workers=args.workers, long=args.long,
+                        study=args.study)
     print(f"pyslick: wrote {path}")
     return 0
 

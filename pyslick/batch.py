@@ -14,7 +14,9 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Callable, Iterable
@@ -71,6 +73,73 @@ def _solver_defaults() -> dict:
         return _plain(effective_case(empty, "defaults"))
 
 
+#: In a worker of a local pool: the dict its parent reads the runs' progress from (run
+#: directory -> (step, steps in all)), shared through a multiprocessing manager.
+_reports: dict | None = None
+#: In the parent, while a local pool runs: that dict and the number of runs it was given.
+_watched: tuple[dict, int] | None = None
+#: How often a worker copies its run's step into the shared dict, s.
+REPORT_EVERY_S = 1.0
+
+
+def _report_to(shared: dict) -> None:
+    """A local pool's worker initializer: where run_one reports its run's progress."""
+    global _reports
+    _reports = shared
+
+
+@contextmanager
+def _reporting(key: str) -> Iterator[None]:
+    """While a run runs in this worker, its step copied to the parent every
+    REPORT_EVERY_S (runner.progress, which the solver publishes at each step); the
+    whole run when it finishes, however it ended."""
+    if _reports is None:
+        yield
+        return
+    from .runner import progress
+    from .ticker import ticking
+
+    def report() -> None:
+        reached = progress()
+        if reached is not None:
+            _reports[key] = reached
+
+    try:
+        with ticking(REPORT_EVERY_S, report):
+            yield
+    finally:
+        _reports[key] = (1, 1)
+
+
+def batch_progress() -> tuple[float, int, int] | None:
+    """The local batch running in this process (a sweep's, a ladder's, a study's runs in
+    worker processes): (the fraction of its runs' steps done, the runs finished, the
+    runs), a run not yet started counting none of its steps; None when none runs."""
+    if _watched is None:
+        return None
+    shared, runs = _watched
+    reports = dict(shared)
+    done = sum(step / total for step, total in reports.values())
+    finished = sum(1 for step, total in reports.values() if step == total)
+    return done / max(runs, 1), finished, runs
+
+
+@contextmanager
+def local_pool(workers: int, runs: int) -> Iterator[ProcessPoolExecutor]:
+    """A pool of `workers` processes for `runs` runs whose progress batch_progress tells."""
+    global _watched
+    context = get_context("spawn")
+    with context.Manager() as manager:
+        shared = manager.dict()
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                 initializer=_report_to, initargs=(shared,)) as pool:
+            _watched = (shared, runs)
+            try:
+                yield pool
+            finally:
+                _watched = None
+
+
 def run_one(groups: dict, name: str, source: str | None, threads: int | None) -> str:
     """Worker: run one case in this process on `threads` threads; its run directory.
     A run that left a checkpoint (an interrupted sweep or validation) goes on from it."""
@@ -79,14 +148,15 @@ def run_one(groups: dict, name: str, source: str | None, threads: int | None) ->
 
     case = Case(groups, name=name, source=Path(source) if source else None)
     directory = Path(groups["output"]["output_root"]) / groups["output"]["run_name"]
-    if (directory / "checkpoint.bin").is_file():
-        try:
-            return str(run(case, quiet=True, threads=threads, resume=True).directory)
-        except CaseError:
-            pass  # the checkpoint of another case: start afresh
-    # The caller has found the stored run is not the one wanted (another case or build),
-    # or not finished and without a checkpoint to go on from: it is replaced.
-    return str(run(case, quiet=True, threads=threads, overwrite=True).directory)
+    with _reporting(str(directory)):
+        if (directory / "checkpoint.bin").is_file():
+            try:
+                return str(run(case, quiet=True, threads=threads, resume=True).directory)
+            except CaseError:
+                pass  # the checkpoint of another case: start afresh
+        # The caller has found the stored run is not the one wanted (another case or
+        # build), or not finished and without a checkpoint to go on from: it is replaced.
+        return str(run(case, quiet=True, threads=threads, overwrite=True).directory)
 
 
 def finished_result(case: Case, threads: int | None = None) -> Result:
@@ -114,7 +184,7 @@ def execute(pending: list[tuple[float, Case]], workers: int | None,
     threads = max(1, cores // workers)
     jobs = [(cr, (dict(c.groups), c.name, str(c.source) if c.source else None, threads))
             for cr, c in pending]
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+    with local_pool(workers, len(jobs)) as pool:
         futures = {pool.submit(run_one, *arguments): cr for cr, arguments in jobs}
         for future in as_completed(futures):
             future.result()

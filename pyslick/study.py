@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
@@ -66,7 +65,7 @@ def run_all(runs: list[Run], source: Path, output_root: Path, workers: int = 2,
     `workers` at a time, the long ones only if `long`; name -> Result of every run that
     has a result. A run the solver's checks stopped keeps its series to the stop, marked
     with why (its status), and is reported as such."""
-    from .batch import is_finished, run_one
+    from .batch import is_finished, local_pool, run_one
     from .errors import SimulationError
 
     every = {run.name: run for run in runs}
@@ -84,7 +83,7 @@ def run_all(runs: list[Run], source: Path, output_root: Path, workers: int = 2,
         workers = max(1, min(workers, len(todo)))
         # The cores shared among the runs at once; the results do not depend on it.
         threads = max(1, (os.cpu_count() or 1) // workers)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        with local_pool(workers, len(todo)) as pool:
             futures = {pool.submit(run_one, dict(cases[name].groups), name, str(source),
                                    threads): name
                        for name in todo}

@@ -397,3 +397,25 @@ def test_progress_tells_how_far_the_run_is(executable, tmp_path, capsys):
     redrawn = [line for line in terminal.stdout.decode().split("\n") if " steps/s " in line]
     assert len(redrawn) == 1 and redrawn[0].count("\r") >= 50, redrawn
     assert "100%  step" in redrawn[0]
+
+
+@pytest.mark.slow
+def test_a_stage_of_worker_runs_tells_how_far_it_is(tmp_path, capsys):
+    # A sweep's runs in worker processes report their steps to the parent: the stage
+    # lines give the share of the steps done, the runs finished and the time left.
+    from pyslick.__main__ import _stage
+    from pyslick.batch import batch_progress
+    from pyslick.sweep import sweep
+
+    case = long_case(tmp_path, "w", 2.0)
+    with _stage("the test sweep", every=0.5):
+        sweep(case, (0.5, 0.9), output_root=str(tmp_path / "runs"), workers=2,
+                      progress=False)
+    lines = capsys.readouterr().out.splitlines()
+    assert batch_progress() is None
+    told = [line for line in lines if "runs finished" in line]
+    assert told, lines
+    assert all(re.search(r"running, \d+ s so far, \d+ % \([012] of 2 runs finished\), "
+                         r"about \d+ s left$", line) for line in told), told
+    shares = [int(re.search(r"(\d+) %", line).group(1)) for line in told]
+    assert shares == sorted(shares) and 0 < shares[0] < 100, shares

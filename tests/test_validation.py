@@ -1,6 +1,7 @@
 """The floating slick's analysis: the similarity relation, the fits, and the paper's
 workflow with the three models."""
 
+import contextlib
 import math
 from pathlib import Path
 
@@ -120,20 +121,15 @@ def test_runs_of_hours_run_only_when_asked(monkeypatch, tmp_path, long):
     submitted = []
 
     class Pool:
-        def __init__(self, max_workers, mp_context):
-            pass
-
-        def __enter__(self):
-            return self
-
-        def __exit__(self, *exc):
-            return False
-
         def submit(self, function, groups, name, source, threads):
             submitted.append(name)
             raise SystemExit("stop here: the schedule is what this test checks")
 
-    monkeypatch.setattr(study, "ProcessPoolExecutor", Pool)
+    @contextlib.contextmanager
+    def local_pool(workers, runs):
+        yield Pool()
+
+    monkeypatch.setattr(pyslick.batch, "local_pool", local_pool)
     monkeypatch.setattr(study, "load_result", lambda directory: directory.name)
     if long:
         with pytest.raises(SystemExit):
