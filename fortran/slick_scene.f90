@@ -28,6 +28,21 @@ module slick_scene
   !> column's, and the water's beyond it.
   integer, parameter :: near = 1, far = 2
 
+  !> Where build_particles puts a scene's particles (the column's sides, base and top,
+  !> the water's level, the tank's left edge, m), and its two passes over them: the
+  !> first counts each phase's particles, the second places them.
+  type :: scene_layout
+    real(dp) :: dx = 0, left = 0, right = 0, base = 0, top = 0, level = 0, low = 0
+    real(dp) :: g = 0                      !< m/s2, the gravity of the rest state
+    logical :: hydrostatic = .false.       !< start from the pressure at rest (else rest density)
+    logical :: halved = .false.            !< the half beside a symmetry plane
+    logical :: circular = .false.          !< the axisymmetric geometry's meridian plane
+    integer :: oil_rows = 0, water_columns = 0, water_rows = 0, layers = 0
+    integer :: pass = 0
+    integer, allocatable :: counts(:)      !< particles of each phase laid so far
+    type(level_map) :: levels
+  end type scene_layout
+
 contains
 
   !> The model of `case`, whose phase table is `phases`.
@@ -311,53 +326,26 @@ contains
     type(case_config), intent(in) :: case
     type(phase_table), intent(in) :: phases
     type(particle_set), intent(out) :: particles
-    integer :: oil_columns, oil_rows, water_columns, water_rows, i, j, k, pass, layers
-    integer :: counts(phases%count)
-    real(dp) :: dx, left, right, base, top, level, low, g, spacing
-    logical :: hydrostatic, halved, circular
-    type(level_map) :: levels
+    type(scene_layout) :: layout
+    integer :: k
+    real(dp) :: spacing
 
-    call lattice_counts(case, oil_columns, oil_rows, water_columns, water_rows)
-    dx = case%scene%particle_spacing
-    left = case%scene%column_centre - 0.5_dp * oil_columns * dx
-    right = left + oil_columns * dx
-    base = column_base(case)
-    top = base + oil_rows * dx
-    level = dx * water_rows
-    g = rest_gravity(case)
-    hydrostatic = case%sph%initial_pressure == 'hydrostatic'
-    halved = case%scene%symmetry
-    circular = geometry_id(case%scene%geometry) == geometry_axisymmetric
-    ! The tank's (or the half tank's) left edge. On the plane the half column is laid
-    ! from the symmetry plane: nint(column_width / (2 dx)) columns, so an odd number of
-    ! columns in the whole column rounds its half up (docs/model.md).
-    low = tank_low(case)
-    if (halved) then
-      left = low
-      right = low + nint(0.5_dp * case%scene%column_width / dx) * dx
-    end if
-    if (case%scene%water == 'moving') then
-      ! The lattice holds the case's column and water as they are.
-      call column_sides(case, left, right)
-      top = base + case%scene%column_height
-      level = water_level(case)
-    end if
-    layers = wall_layers(case)
-    levels = build_level_map(case, phases)
-
+    layout = layout_of(case, phases)
     ! The same layout twice: to count each phase's particles, then to place them.
-    do pass = 1, 2
-      counts = 0
+    do while (layout%pass < 2)
+      layout%pass = layout%pass + 1
+      layout%counts = 0
       if (case%scene%water == 'moving') then
-        call lay_out_moving_water()
+        call lay_out_moving_water(case, phases, layout, particles)
       else
-        call lay_out_on_plane()
+        call lay_out_on_plane(case, phases, layout, particles)
       end if
-      if (pass == 1) call allocate_particles(particles, counts, moving_phase_count(phases))
+      if (layout%pass == 1) call allocate_particles(particles, layout%counts, &
+                                                    moving_phase_count(phases))
     end do
     ! Until here a particle's mass holds its cell's area.
     do k = 1, particles%count
-      spacing = level_spacing(levels%spacing, particles%level(k))
+      spacing = level_spacing(layout%levels%spacing, particles%level(k))
       particles%smoothing_length(k) = real(case%sph%smoothing_ratio * spacing, wp)
       particles%mass(k) = particles%density(k) * particles%mass(k)
     end do
@@ -380,111 +368,170 @@ contains
         end if
       end associate
     end do
+  end subroutine build_particles
 
-  contains
+  !> Where `case` puts its column, water and walls (build_particles).
+  function layout_of(case, phases) result(layout)
+    type(case_config), intent(in) :: case
+    type(phase_table), intent(in) :: phases
+    type(scene_layout) :: layout
+    integer :: oil_columns
+    call lattice_counts(case, oil_columns, layout%oil_rows, layout%water_columns, &
+                        layout%water_rows)
+    layout%dx = case%scene%particle_spacing
+    layout%left = case%scene%column_centre - 0.5_dp * oil_columns * layout%dx
+    layout%right = layout%left + oil_columns * layout%dx
+    layout%base = column_base(case)
+    layout%top = layout%base + layout%oil_rows * layout%dx
+    layout%level = layout%dx * layout%water_rows
+    layout%g = rest_gravity(case)
+    layout%hydrostatic = case%sph%initial_pressure == 'hydrostatic'
+    layout%halved = case%scene%symmetry
+    layout%circular = geometry_id(case%scene%geometry) == geometry_axisymmetric
+    ! The tank's (or the half tank's) left edge. On the plane the half column is laid
+    ! from the symmetry plane: nint(column_width / (2 dx)) columns, so an odd number of
+    ! columns in the whole column rounds its half up (docs/model.md).
+    layout%low = tank_low(case)
+    if (layout%halved) then
+      layout%left = layout%low
+      layout%right = layout%low + nint(0.5_dp * case%scene%column_width / layout%dx) * layout%dx
+    end if
+    if (case%scene%water == 'moving') then
+      ! The lattice holds the case's column and water as they are.
+      call column_sides(case, layout%left, layout%right)
+      layout%top = layout%base + case%scene%column_height
+      layout%level = water_level(case)
+    end if
+    layout%layers = wall_layers(case)
+    layout%levels = build_level_map(case, phases)
+    allocate (layout%counts(phases%count))
+  end function layout_of
 
-    !> The oil on the rigid plane, and still water under it.
-    subroutine lay_out_on_plane()
-      real(dp) :: x, y, area
-      area = level_spacing(levels%spacing, levels%base)**dims
-      ! The oil, starting from the column's own weight, so the first steps do not spend
-      ! themselves compressing the fluid from rest density.
-      do j = 1, oil_rows
-        do i = 1, nint((right - left) / dx)
-          x = left + (i - 0.5_dp) * dx
-          y = base + (j - 0.5_dp) * dx
-          call put(1, x, y, merge(at_rest(1, 0.0_dp, top - y), 0.0_dp, hydrostatic), &
-                   levels%base, area)
-        end do
+  !> The oil on the rigid plane, and still water under it.
+  subroutine lay_out_on_plane(case, phases, layout, particles)
+    type(case_config), intent(in) :: case
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(inout) :: layout
+    type(particle_set), intent(inout) :: particles
+    real(dp) :: x, y, area
+    integer :: i, j
+    area = level_spacing(layout%levels%spacing, layout%levels%base)**dims
+    ! The oil, starting from the column's own weight, so the first steps do not spend
+    ! themselves compressing the fluid from rest density.
+    do j = 1, layout%oil_rows
+      do i = 1, nint((layout%right - layout%left) / layout%dx)
+        x = layout%left + (i - 0.5_dp) * layout%dx
+        y = layout%base + (j - 0.5_dp) * layout%dx
+        call put(phases, layout, particles, 1, x, y, oil_at_rest(phases, layout, y), &
+                 layout%levels%base, area)
       end do
-      if (case%scene%water /= 'static') return
-      ! Still water sits below the plane and keeps its rest density.
-      do j = 1, water_rows
-        do i = 1, water_columns
-          call put(2, (i - 0.5_dp) * dx, case%scene%plane_level - (j - 0.5_dp) * dx, -1.0_dp, &
-                   levels%base, area)
-        end do
+    end do
+    if (case%scene%water /= 'static') return
+    ! Still water sits below the plane and keeps its rest density.
+    do j = 1, layout%water_rows
+      do i = 1, layout%water_columns
+        call put(phases, layout, particles, 2, (i - 0.5_dp) * layout%dx, &
+                 case%scene%plane_level - (j - 0.5_dp) * layout%dx, -1.0_dp, &
+                 layout%levels%base, area)
       end do
-    end subroutine lay_out_on_plane
+    end do
+  end subroutine lay_out_on_plane
 
-    !> The oil in moving water, the water in its levels (the coarsest, at the bottom,
-    !> first), each level's cells where the map puts that level, and the walls.
-    subroutine lay_out_moving_water()
-      real(dp), allocatable :: xe(:), ye(:)
-      real(dp) :: x, y
-      allocate (xe(0), ye(0))  ! (so gfortran 12 does not warn of the descriptors)
-      xe = lattice_x(case, levels%base)
-      ye = lattice_y(case, levels%base, 0.5_dp * (left + right))
+  !> The oil in moving water, the water in its levels (the coarsest, at the bottom,
+  !> first), each level's cells where the map puts that level, and the walls.
+  subroutine lay_out_moving_water(case, phases, layout, particles)
+    type(case_config), intent(in) :: case
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(inout) :: layout
+    type(particle_set), intent(inout) :: particles
+    real(dp), allocatable :: xe(:), ye(:)
+    real(dp) :: x, y
+    integer :: i, j, k
+    allocate (xe(0), ye(0))  ! (so gfortran 12 does not warn of the descriptors)
+    xe = lattice_x(case, layout%levels%base)
+    ye = lattice_y(case, layout%levels%base, 0.5_dp * (layout%left + layout%right))
+    do i = 1, size(xe) - 1
+      x = 0.5_dp * (xe(i) + xe(i + 1))
+      if (x < layout%left .or. x > layout%right) cycle
+      do j = 1, size(ye) - 1
+        y = 0.5_dp * (ye(j) + ye(j + 1))
+        if (y < layout%base .or. y > layout%top) cycle
+        call put(phases, layout, particles, 1, x, y, oil_at_rest(phases, layout, y), &
+                 layout%levels%base, (xe(i + 1) - xe(i)) * (ye(j + 1) - ye(j)))
+      end do
+    end do
+    do k = layout%levels%levels - 1, layout%levels%base, -1
+      xe = lattice_x(case, k)
       do i = 1, size(xe) - 1
         x = 0.5_dp * (xe(i) + xe(i + 1))
-        if (x < left .or. x > right) cycle
+        ye = lattice_y(case, k, x)
         do j = 1, size(ye) - 1
           y = 0.5_dp * (ye(j) + ye(j + 1))
-          if (y < base .or. y > top) cycle
-          call put(1, x, y, merge(at_rest(1, 0.0_dp, top - y), 0.0_dp, hydrostatic), &
-                   levels%base, (xe(i + 1) - xe(i)) * (ye(j + 1) - ye(j)))
+          if (y > layout%level) exit
+          if (x > layout%left .and. x < layout%right .and. y > layout%base) cycle
+          if (target_level(layout%levels, x, y) /= k) cycle
+          call put(phases, layout, particles, 2, x, y, water_at_rest(phases, layout, x, y), k, &
+                   (xe(i + 1) - xe(i)) * (ye(j + 1) - ye(j)))
         end do
       end do
-      do k = levels%levels - 1, levels%base, -1
-        xe = lattice_x(case, k)
-        do i = 1, size(xe) - 1
-          x = 0.5_dp * (xe(i) + xe(i + 1))
-          ye = lattice_y(case, k, x)
-          do j = 1, size(ye) - 1
-            y = 0.5_dp * (ye(j) + ye(j + 1))
-            if (y > level) exit
-            if (x > left .and. x < right .and. y > base) cycle
-            if (target_level(levels, x, y) /= k) cycle
-            call put(2, x, y, water_at_rest(x, y), k, (xe(i + 1) - xe(i)) * (ye(j + 1) - ye(j)))
-          end do
-        end do
+    end do
+    call lay_out_walls(case, phases, layout, particles)
+  end subroutine lay_out_moving_water
+
+  !> The walls at the water's rest density: `layers` rows under the bottom (past the
+  !> corners), the mirror of the water's coarsest cells above them, and columns beside
+  !> the side walls up to the tank's top, each the mirror of the level beside it (the
+  !> finest above the water). With a symmetry plane its particles take the left wall's
+  !> place; behind the axis of the circular slick the bottom goes on, as the image of
+  !> the bottom, and the axis's image slots wait parked (slick_axis places them).
+  subroutine lay_out_walls(case, phases, layout, particles)
+    type(case_config), intent(in) :: case
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(inout) :: layout
+    type(particle_set), intent(inout) :: particles
+    real(dp), allocatable :: xe(:), ye(:)
+    integer :: coarsest, i
+    allocate (xe(0), ye(0))  ! (so gfortran 12 does not warn of the descriptors)
+    coarsest = layout%levels%levels - 1
+    xe = lattice_x(case, coarsest)
+    if (.not. (layout%halved .and. .not. layout%circular)) &
+      xe = mirrored_edges(xe, layout%layers, .true.)
+    xe = mirrored_edges(xe, layout%layers, .false.)
+    ! (The lattices below the oil's base are the same at every x.)
+    ye = mirrored_edges(lattice_y(case, coarsest, layout%low), layout%layers, .true.)
+    call wall_cells(phases, layout, particles, 3, xe, ye(1:layout%layers + 1), coarsest)
+    call wall_columns(case, phases, layout, particles, 3, .not. layout%halved, .true.)
+    if (.not. layout%halved) return
+    if (layout%circular) then
+      do i = 1, image_slots(case, layout)
+        call put(phases, layout, particles, 4, layout%low - park_distance(case), &
+                 -park_distance(case), -1.0_dp, layout%levels%base, layout%dx**dims)
       end do
-      call lay_out_walls()
-    end subroutine lay_out_moving_water
+      return
+    end if
+    ! The corner behind the symmetry plane and under the bottom.
+    xe = mirrored_edges(lattice_x(case, coarsest), layout%layers, .true.)
+    call wall_cells(phases, layout, particles, 4, xe(1:layout%layers + 1), &
+                    ye(1:layout%layers + 1), coarsest)
+    call wall_columns(case, phases, layout, particles, 4, .true., .false.)
+  end subroutine lay_out_walls
 
-    !> The walls at the water's rest density: `layers` rows under the bottom (past the
-    !> corners), the mirror of the water's coarsest cells above them, and columns beside
-    !> the side walls up to the tank's top, each the mirror of the level beside it (the
-    !> finest above the water). With a symmetry plane its particles take the left wall's
-    !> place; behind the axis of the circular slick the bottom goes on, as the image of
-    !> the bottom, and the axis's image slots wait parked (slick_axis places them).
-    subroutine lay_out_walls()
-      real(dp), allocatable :: xe(:), ye(:)
-      integer :: coarsest
-      allocate (xe(0), ye(0))  ! (so gfortran 12 does not warn of the descriptors)
-      coarsest = levels%levels - 1
-      xe = lattice_x(case, coarsest)
-      if (.not. (halved .and. .not. circular)) xe = mirrored_edges(xe, layers, .true.)
-      xe = mirrored_edges(xe, layers, .false.)
-      ! (The lattices below the oil's base are the same at every x.)
-      ye = mirrored_edges(lattice_y(case, coarsest, low), layers, .true.)
-      call wall_cells(3, xe, ye(1:layers + 1), coarsest)
-      call wall_columns(3, .not. halved, .true.)
-      if (.not. halved) return
-      if (circular) then
-        do i = 1, image_slots()
-          call put(4, low - park_distance(case), -park_distance(case), -1.0_dp, levels%base, &
-                   dx**dims)
-        end do
-        return
-      end if
-      ! The corner behind the symmetry plane and under the bottom.
-      xe = mirrored_edges(lattice_x(case, coarsest), layers, .true.)
-      call wall_cells(4, xe(1:layers + 1), ye(1:layers + 1), coarsest)
-      call wall_columns(4, .true., .false.)
-    end subroutine lay_out_walls
-
-    !> `layers` columns of phase p behind the tank's left edge (with on_left) and its
-    !> right (with on_right), from the bottom to the tank's top, each row on the lattice
-    !> of the level the map puts beside it, mirrored.
-    subroutine wall_columns(p, on_left, on_right)
-      integer, intent(in) :: p
-      logical, intent(in) :: on_left, on_right
-      real(dp), allocatable :: xe(:), ye(:)
-      real(dp) :: y, inside
-      integer :: level_k, row, n
-      allocate (xe(0), ye(0))  ! (so gfortran 12 does not warn of the descriptors)
-      do level_k = levels%levels - 1, 0, -1
+  !> `layers` columns of phase p behind the tank's left edge (with on_left) and its
+  !> right (with on_right), from the bottom to the tank's top, each row on the lattice
+  !> of the level the map puts beside it, mirrored.
+  subroutine wall_columns(case, phases, layout, particles, p, on_left, on_right)
+    type(case_config), intent(in) :: case
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(inout) :: layout
+    type(particle_set), intent(inout) :: particles
+    integer, intent(in) :: p
+    logical, intent(in) :: on_left, on_right
+    real(dp), allocatable :: xe(:), ye(:)
+    real(dp) :: y, inside
+    integer :: level_k, row, n
+    allocate (xe(0), ye(0))  ! (so gfortran 12 does not warn of the descriptors)
+    associate (layers => layout%layers)
+      do level_k = layout%levels%levels - 1, 0, -1
         xe = lattice_x(case, level_k)
         n = size(xe)
         xe = mirrored_edges(mirrored_edges(xe, layers, .true.), layers, .false.)
@@ -493,8 +540,9 @@ contains
           ye = lattice_y(case, level_k, inside)
           do row = 1, size(ye) - 1
             y = 0.5_dp * (ye(row) + ye(row + 1))
-            if (wall_level(p, inside, y) == level_k) &
-              call wall_cells(p, xe(1:layers + 1), ye(row:row + 1), level_k)
+            if (wall_level(layout, p, inside, y) == level_k) &
+              call wall_cells(phases, layout, particles, p, xe(1:layers + 1), ye(row:row + 1), &
+                              level_k)
           end do
         end if
         if (on_right) then
@@ -502,87 +550,115 @@ contains
           ye = lattice_y(case, level_k, inside)
           do row = 1, size(ye) - 1
             y = 0.5_dp * (ye(row) + ye(row + 1))
-            if (wall_level(p, inside, y) == level_k) &
-              call wall_cells(p, xe(layers + n:), ye(row:row + 1), level_k)
+            if (wall_level(layout, p, inside, y) == level_k) &
+              call wall_cells(phases, layout, particles, p, xe(layers + n:), ye(row:row + 1), &
+                              level_k)
           end do
         end if
       end do
-    end subroutine wall_columns
+    end associate
+  end subroutine wall_columns
 
-    !> A fixed particle of phase p and level `level_k` in each cell of the lattice `xe` x `ye`.
-    subroutine wall_cells(p, xe, ye, level_k)
-      integer, intent(in) :: p, level_k
-      real(dp), intent(in) :: xe(:), ye(:)
-      integer :: a, b
-      do b = 1, size(ye) - 1
-        do a = 1, size(xe) - 1
-          call put(p, 0.5_dp * (xe(a) + xe(a + 1)), 0.5_dp * (ye(b) + ye(b + 1)), -1.0_dp, &
-                   level_k, (xe(a + 1) - xe(a)) * (ye(b + 1) - ye(b)))
-        end do
+  !> A fixed particle of phase p and level `level_k` in each cell of the lattice `xe` x `ye`.
+  subroutine wall_cells(phases, layout, particles, p, xe, ye, level_k)
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(inout) :: layout
+    type(particle_set), intent(inout) :: particles
+    integer, intent(in) :: p, level_k
+    real(dp), intent(in) :: xe(:), ye(:)
+    integer :: a, b
+    do b = 1, size(ye) - 1
+      do a = 1, size(xe) - 1
+        call put(phases, layout, particles, p, 0.5_dp * (xe(a) + xe(a + 1)), &
+                 0.5_dp * (ye(b) + ye(b + 1)), -1.0_dp, level_k, &
+                 (xe(a + 1) - xe(a)) * (ye(b + 1) - ye(b)))
       end do
-    end subroutine wall_cells
+    end do
+  end subroutine wall_cells
 
-    !> The water's pressure at rest at (x, y), Pa; under the column it carries the oil's
-    !> weight.
-    real(dp) function water_at_rest(x, y)
-      real(dp), intent(in) :: x, y
-      if (.not. hydrostatic) then
-        water_at_rest = 0.0_dp
-      else if (x > left .and. x < right) then
-        water_at_rest = at_rest(2, at_rest(1, 0.0_dp, top - base), base - y)
-      else
-        water_at_rest = at_rest(2, 0.0_dp, level - y)
-      end if
-    end function water_at_rest
+  !> The oil's pressure at rest at height y in the column, Pa (0 when the case starts
+  !> from rest density).
+  pure real(dp) function oil_at_rest(phases, layout, y)
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(in) :: layout
+    real(dp), intent(in) :: y
+    oil_at_rest = merge(at_rest(phases, layout, 1, 0.0_dp, layout%top - y), 0.0_dp, &
+                        layout%hydrostatic)
+  end function oil_at_rest
 
-    !> The level of the wall of phase p beside the water at (x, y), just inside it: the
-    !> water's (above the water, the finest band's). The symmetry plane stands at the
-    !> slick's centre, which the layer criterion refines once the layer has thinned:
-    !> there its columns beside the top band are of the finest level from the start.
-    integer function wall_level(p, x, y)
-      integer, intent(in) :: p
-      real(dp), intent(in) :: x, y
-      wall_level = target_level(levels, x, y)
-      if (p == 4 .and. levels%layer_particles > 0 .and. wall_level == levels%base) &
-        wall_level = 0
-    end function wall_level
+  !> The water's pressure at rest at (x, y), Pa; under the column it carries the oil's
+  !> weight.
+  pure real(dp) function water_at_rest(phases, layout, x, y)
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(in) :: layout
+    real(dp), intent(in) :: x, y
+    if (.not. layout%hydrostatic) then
+      water_at_rest = 0.0_dp
+    else if (x > layout%left .and. x < layout%right) then
+      water_at_rest = at_rest(phases, layout, 2, &
+                              at_rest(phases, layout, 1, 0.0_dp, layout%top - layout%base), &
+                              layout%base - y)
+    else
+      water_at_rest = at_rest(phases, layout, 2, 0.0_dp, layout%level - y)
+    end if
+  end function water_at_rest
 
-    !> The pressure of phase p at rest, `depth` below a level at `top_pressure` (Pa).
-    real(dp) function at_rest(p, top_pressure, depth)
-      integer, intent(in) :: p
-      real(dp), intent(in) :: top_pressure, depth
-      at_rest = tait_hydrostatic(phases%rest_density(p), phases%eos_b(p), phases%eos_gamma(p), &
-                                 g, top_pressure, depth)
-    end function at_rest
+  !> The level of the wall of phase p beside the water at (x, y), just inside it: the
+  !> water's (above the water, the finest band's). The symmetry plane stands at the
+  !> slick's centre, which the layer criterion refines once the layer has thinned:
+  !> there its columns beside the top band are of the finest level from the start.
+  integer function wall_level(layout, p, x, y)
+    type(scene_layout), intent(in) :: layout
+    integer, intent(in) :: p
+    real(dp), intent(in) :: x, y
+    wall_level = target_level(layout%levels, x, y)
+    if (p == 4 .and. layout%levels%layer_particles > 0 .and. wall_level == layout%levels%base) &
+      wall_level = 0
+  end function wall_level
 
-    !> The axis's image slots: three times as many as the lattice has fluid particles
-    !> within the reach of the axis.
-    integer function image_slots()
-      image_slots = 3 * size(lattice_y(case, levels%base, 0.5_dp * (left + right))) &
-                    * ceiling(axis_reach(case) / dx)
-    end function image_slots
+  !> The pressure of phase p at rest, `depth` below a level at `top_pressure` (Pa).
+  pure real(dp) function at_rest(phases, layout, p, top_pressure, depth)
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(in) :: layout
+    integer, intent(in) :: p
+    real(dp), intent(in) :: top_pressure, depth
+    at_rest = tait_hydrostatic(phases%rest_density(p), phases%eos_b(p), phases%eos_gamma(p), &
+                               layout%g, top_pressure, depth)
+  end function at_rest
 
-    !> A particle of phase p and level `level` at (x, y) in a cell of `area` (m2), of the
-    !> density of its phase's Tait equation at `pressure` (or its rest density for
-    !> pressure < 0, a fixed particle).
-    subroutine put(p, x, y, pressure, level, area)
-      integer, intent(in) :: p, level
-      real(dp), intent(in) :: x, y, pressure, area
-      integer :: at
-      counts(p) = counts(p) + 1
-      if (pass == 1) return
-      at = particles%first(p) + counts(p) - 1
-      particles%pos(at, :) = real([x, y], hp)
-      particles%level(at) = level
-      particles%mass(at) = real(area, wp)
-      if (pressure < 0.0_dp) then
-        particles%density(at) = real(phases%rest_density(p), wp)
-      else
-        particles%density(at) = real(tait_density(phases%rest_density(p), phases%eos_b(p), &
-                                                  phases%eos_gamma(p), pressure), wp)
-      end if
-    end subroutine put
+  !> The axis's image slots: three times as many as the lattice has fluid particles
+  !> within the reach of the axis.
+  integer function image_slots(case, layout)
+    type(case_config), intent(in) :: case
+    type(scene_layout), intent(in) :: layout
+    image_slots = 3 * size(lattice_y(case, layout%levels%base, &
+                                     0.5_dp * (layout%left + layout%right))) &
+                  * ceiling(axis_reach(case) / layout%dx)
+  end function image_slots
 
-  end subroutine build_particles
+  !> A particle of phase p and level `level_k` at (x, y) in a cell of `area` (m2), of the
+  !> density of its phase's Tait equation at `pressure` (or its rest density for
+  !> pressure < 0, a fixed particle): counted on the layout's first pass, placed on its
+  !> second.
+  subroutine put(phases, layout, particles, p, x, y, pressure, level_k, area)
+    type(phase_table), intent(in) :: phases
+    type(scene_layout), intent(inout) :: layout
+    type(particle_set), intent(inout) :: particles
+    integer, intent(in) :: p, level_k
+    real(dp), intent(in) :: x, y, pressure, area
+    integer :: at
+    layout%counts(p) = layout%counts(p) + 1
+    if (layout%pass == 1) return
+    at = particles%first(p) + layout%counts(p) - 1
+    particles%pos(at, :) = real([x, y], hp)
+    particles%level(at) = level_k
+    particles%mass(at) = real(area, wp)
+    if (pressure < 0.0_dp) then
+      particles%density(at) = real(phases%rest_density(p), wp)
+    else
+      particles%density(at) = real(tait_density(phases%rest_density(p), phases%eos_b(p), &
+                                                phases%eos_gamma(p), pressure), wp)
+    end if
+  end subroutine put
 
 end module slick_scene
