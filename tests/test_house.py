@@ -1,6 +1,6 @@
 """The house's declarations that live in two places agree: docs/architecture.md's module
 table with the code's `use` lines, and the interactions of slick_phases with the rows of
-slick_pair_loops.fypp's INTERACTIONS."""
+slick_pair_loops.fypp's INTERACTIONS; and no procedure is over its size."""
 
 from __future__ import annotations
 
@@ -68,3 +68,48 @@ def test_the_interactions_are_declared_alike():
     rows = re.findall(r"^  \('(\w+)', '(?:[^']|'')*',\s*&?\s*(True|False),", block, re.M)
     assert [name for name, _ in rows] == named
     assert [scatter == "True" for _, scatter in rows] == receives
+
+
+#: The most lines a procedure may have, counting the procedures it contains, and the most
+#: arguments (docs/architecture.md, "Where to add": a procedure).
+LONGEST_PROCEDURE, MOST_ARGUMENTS = 150, 12
+_START = re.compile(r"^\s*(?:(?:pure|elemental|recursive|impure|module)\s+)*"
+                    r"(?:(?:real|integer|logical|character|type)\s*(?:\([^)]*\))?\s+)?"
+                    r"(subroutine|function)\s+(\w+)\s*\(([^)]*)\)?", re.I)
+_END = re.compile(r"^\s*end\s+(subroutine|function)\b", re.I)
+
+
+def _procedures(path) -> list[tuple[str, int, int]]:
+    """(name, lines with what it contains, arguments) of each outermost procedure."""
+    found, depth, name, first, arguments = [], 0, "", 0, 0
+    lines = path.read_text().splitlines()
+    for number, line in enumerate(lines):
+        code = line.split("!")[0]
+        if _END.match(code):
+            depth -= 1
+            if depth == 0:
+                found.append((name, number - first + 1, arguments))
+        elif (start := _START.match(code)) and not re.match(r"^\s*end", code, re.I):
+            if depth == 0:
+                name, first = start.group(2), number
+                # The argument list may go on over continuation lines.
+                text, k = code, number
+                while text.rstrip().endswith("&"):
+                    k += 1
+                    text = text.rstrip()[:-1] + lines[k].split("!")[0]
+                inside = re.search(r"\(([^)]*)\)", text[start.start(2):])
+                arguments = len([a for a in inside.group(1).split(",") if a.strip()]) \
+                    if inside else 0
+            depth += 1
+    return found
+
+
+def test_no_procedure_is_long_or_takes_many_arguments():
+    sources = sorted(FORTRAN.glob("*.f90")) + sorted(FORTRAN.glob("*.fypp"))
+    procedures = {(path.name, name): (length, arguments)
+                  for path in sources for name, length, arguments in _procedures(path)}
+    assert len(procedures) > 300 and procedures[("slick_case.fypp", "check_case")][1] == 3
+    long = {key: length for key, (length, _) in procedures.items() if length > LONGEST_PROCEDURE}
+    many = {key: count for key, (_, count) in procedures.items() if count > MOST_ARGUMENTS}
+    assert not long, long
+    assert not many, many
