@@ -21,63 +21,71 @@ if get_option('native')
   endforeach
 endif
 
-# Modules written as fypp templates (fortran/*.fypp): the case table, the precision, the
+# Modules written as fypp templates (fortran/*/*.fypp): the case table, the precision, the
 # particle fields, the pair loops of each interaction. fypp writes the Fortran into the
 # build directory.
 fypp = find_program('fypp')
 precision = get_option('precision')
 generated = []
-foreach name : ['slick_kinds', 'slick_case', 'slick_particles', 'slick_pair_loops']
+foreach template : ['base/slick_kinds', 'scene/slick_case', 'core/slick_particles',
+                     'core/slick_pair_loops']
+  name = template.split('/')[-1]
   generated += custom_target(name,
-    input: 'fortran' / name + '.fypp',
+    input: 'fortran' / template + '.fypp',
     output: name + '.f90',
     command: [fypp, '-F', '-n', '--line-marker-format=gfortran5',
               '-DPRECISION="' + precision + '"', '@INPUT@', '@OUTPUT@'])
 endforeach
 
-# The solver: one static library, linked into the executable and the Python extension.
+# The solver: one static library, linked into the executable and the Python extension,
+# by part (docs/architecture.md, "The modules and who uses whom").
 solver_files = files(
-  'fortran/slick_status.f90',
-  'fortran/slick_kernels.f90',
-  'fortran/slick_oils.f90',
-  'fortran/slick_namelist.f90',
-  'fortran/slick_fay.f90',
-  'fortran/slick_tait.f90',
-  'fortran/slick_geometry.f90',
-  'fortran/slick_hydrostatic_split.f90',
-  'fortran/slick_model.f90',
-  'fortran/slick_phases.f90',
-  'fortran/slick_neighbours.f90',
-  'fortran/slick_level_coupling.f90',
-  'fortran/slick_equations.f90',
-  'fortran/slick_boundary.f90',
-  'fortran/slick_refinement.f90',
-  'fortran/slick_axis.f90',
-  'fortran/slick_health.f90',
-  'fortran/slick_profile.f90',
-  'fortran/slick_lattice.f90',
-  'fortran/slick_scene.f90',
-  'fortran/slick_files.f90',
-  'fortran/slick_files.c',
-  'fortran/slick_signals.f90',
-  'fortran/slick_signals.c',
-  'fortran/slick_output.f90',
-  'fortran/slick_checkpoint.f90',
-  'fortran/slick_integrator.f90',
-  'fortran/slick_threads.f90',
-  'fortran/slick_progress.f90',
-  'fortran/slick_observers.f90',
-  'fortran/slick_simulation.f90',
-  'fortran/slick_api.f90',
-  'fortran/slick_probes.f90',
+  # base/: what every part uses: kinds, statuses, files
+  'fortran/base/slick_files.c',
+  'fortran/base/slick_files.f90',
+  'fortran/base/slick_status.f90',
+  # core/: the SPH method on a particle set
+  'fortran/core/slick_axis.f90',
+  'fortran/core/slick_boundary.f90',
+  'fortran/core/slick_equations.f90',
+  'fortran/core/slick_geometry.f90',
+  'fortran/core/slick_hydrostatic_split.f90',
+  'fortran/core/slick_integrator.f90',
+  'fortran/core/slick_kernels.f90',
+  'fortran/core/slick_level_coupling.f90',
+  'fortran/core/slick_model.f90',
+  'fortran/core/slick_neighbours.f90',
+  'fortran/core/slick_phases.f90',
+  'fortran/core/slick_refinement.f90',
+  'fortran/core/slick_tait.f90',
+  'fortran/core/slick_threads.f90',
+  # scene/: a case and the scene it describes
+  'fortran/scene/slick_fay.f90',
+  'fortran/scene/slick_lattice.f90',
+  'fortran/scene/slick_namelist.f90',
+  'fortran/scene/slick_oils.f90',
+  'fortran/scene/slick_scene.f90',
+  # run/: a run: the time loop, its observers and files
+  'fortran/run/slick_checkpoint.f90',
+  'fortran/run/slick_health.f90',
+  'fortran/run/slick_observers.f90',
+  'fortran/run/slick_output.f90',
+  'fortran/run/slick_profile.f90',
+  'fortran/run/slick_progress.f90',
+  'fortran/run/slick_signals.c',
+  'fortran/run/slick_signals.f90',
+  'fortran/run/slick_simulation.f90',
+  # api/: what Python calls
+  'fortran/api/slick_api.f90',
+  'fortran/api/slick_probes.f90'
 )
 # The build's identity (slick_build): a digest of every source above, the templates and
 # the options that change the numbers; it is rewritten whenever one of them changes.
 py = import('python').find_installation(pure: false)
 identity = custom_target('slick_build',
-  input: files('scripts/solver_digest.py', 'fortran/slick_kinds.fypp',
-               'fortran/slick_case.fypp', 'fortran/slick_particles.fypp',
-               'fortran/slick_pair_loops.fypp') + solver_files,
+  input: files('scripts/solver_digest.py', 'fortran/base/slick_kinds.fypp',
+               'fortran/scene/slick_case.fypp', 'fortran/core/slick_particles.fypp',
+               'fortran/core/slick_pair_loops.fypp') + solver_files,
   output: 'slick_build.f90',
   command: [py, '@INPUT0@', '@OUTPUT@', precision, get_option('native').to_string(),
             '@INPUT@'])
@@ -86,7 +94,7 @@ solver_sources = generated + identity + solver_files
 openmp = dependency('openmp', language: 'fortran', required: false)
 solver = static_library('slick', solver_sources, pic: true, dependencies: openmp)
 
-executable('slick_sph', 'fortran/slick_sph.f90',
+executable('slick_sph', 'fortran/api/slick_sph.f90',
            link_with: solver, dependencies: openmp)
 
 # f2py only generates the C wrapper of the thin API module; meson compiles it.
@@ -97,7 +105,8 @@ incdir_f2py = run_command(py,
 
 # Two extensions, each from one thin module: _slick (the package's API) and _probes (the
 # solver's parts, for the tests and the validation's measures).
-foreach extension : [['_slick', 'fortran/slick_api.f90'], ['_probes', 'fortran/slick_probes.f90']]
+foreach extension : [['_slick', 'fortran/api/slick_api.f90'],
+                     ['_probes', 'fortran/api/slick_probes.f90']]
   wrappers = custom_target(extension[0] + '_wrappers',
     input: extension[1],
     output: [extension[0] + 'module.c', extension[0] + '-f2pywrappers2.f90'],

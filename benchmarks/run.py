@@ -352,7 +352,7 @@ def report(results, finest):
     for study, rows, ref in (("time step", dts, dt_ref), ("resolution", dxs, dx_ref)):
         for r in rows:
             if "diverged" in r:
-                # A health check stopped it (fortran/slick_health.f90): no error to show.
+                # A health check stopped it (fortran/run/slick_health.f90): no error to show.
                 lines.append(f"| {study} | {r['name']} | - | - | - | - | stopped {r['diverged']} |")
                 continue
             error, curve = abs(r["diameter"] - ref["diameter"]), curve_error(r, ref)

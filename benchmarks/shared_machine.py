@@ -3,7 +3,7 @@ parallel loops, on an idle and on a busy machine: the time loop of cr092 (2,500
 particles, 5,847 steps) on one thread, on two threads that spin (OMP_WAIT_POLICY=active),
 sleep at once (passive) or spin a while and then sleep (libgomp's default, and a shorter
 spin), and with the solver's default (no OMP_NUM_THREADS: the run takes the processors
-idle at its start, fortran/slick_threads.f90). "Busy" runs as many spinning Python
+idle at its start, fortran/core/slick_threads.f90). "Busy" runs as many spinning Python
 processes as the machine has cores beside it, as other runs would. Configurations
 alternate within each repeat; medians of the repeats.
 
@@ -31,7 +31,7 @@ PARTICLES, STEPS = 2500, 5847
 #: name -> the environment of the run. libgomp spins GOMP_SPINCOUNT times (about 1e5 a
 #: millisecond) before a waiting thread sleeps: 3e10 for OMP_WAIT_POLICY=active, 0 for
 #: passive, 3e5 when neither is set; an explicit GOMP_SPINCOUNT overrides the policy.
-#: Without OMP_NUM_THREADS the run chooses its threads (fortran/slick_threads.f90).
+#: Without OMP_NUM_THREADS the run chooses its threads (fortran/core/slick_threads.f90).
 CONFIGURATIONS = {
     "1 thread": {"OMP_NUM_THREADS": "1"},
     "2 threads, active": {"OMP_NUM_THREADS": "2", "OMP_WAIT_POLICY": "active"},

@@ -39,7 +39,7 @@ PAPER = {"time_step": 1.41e-4, "restitution": 0.92, "av_alpha": 0.30, "eos_b": 0
 T_F = 0.8244  # s, Eq. 10
 GRAVITIES = ("full", "reduced")
 
-# Words of each health check's message (fortran/slick_health.f90) and a short label.
+# Words of each health check's message (fortran/run/slick_health.f90) and a short label.
 CHECKS = [
     ("not finite", "non-finite"),
     ("smoothing length fell", "h <= 0"),

@@ -48,7 +48,7 @@ def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
 
 
 def _print_summary(result) -> None:
-    """The lines slick_sph prints at the end of a run (fortran/slick_sph.f90), from the
+    """The lines slick_sph prints at the end of a run (fortran/api/slick_sph.f90), from the
     run's summary.json."""
     s = result.summary
     fay_ratio = s["diameter_m"] / s["fay_diameter_m"]

@@ -1,6 +1,6 @@
 """Case files: Fortran namelists read and written with f90nml, checked by the solver.
 
-The solver (fortran/slick_case.fypp) is the one authority on which variables exist, their
+The solver (fortran/scene/slick_case.fypp) is the one authority on which variables exist, their
 defaults and their allowed ranges; this module asks it rather than keeping a second list.
 """
 
@@ -80,7 +80,7 @@ def effective_case(path: str | os.PathLike[str], label: str | None = None) -> f9
 @functools.lru_cache(maxsize=1)
 def _variable_table() -> tuple[tuple[str, str, str, bool], ...]:
     """(group, name, kind, changes no result) of every case variable, from the solver's
-    one table of them (fortran/slick_case.fypp)."""
+    one table of them (fortran/scene/slick_case.fypp)."""
     api = _api()
     rows = []
     for k in range(1, int(api.variable_table_size()) + 1):

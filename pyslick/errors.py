@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 def _status_table() -> dict[str, tuple[int, str]]:
-    """name -> (exit status, meaning), from the solver's one table (fortran/slick_status.f90)."""
+    """name -> (exit status, meaning), from the solver's one table (fortran/base/slick_status.f90)."""
     from . import _slick
 
     api = _slick.slick_api

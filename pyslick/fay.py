@@ -8,7 +8,7 @@ are 2 r (or 2 l).
 
 The laws and their coefficients (Fay 1971: gravity-inertial k1 = 1.14 axisymmetric and
 1.5 one-dimensional, gravity-viscous k2 = 1.45 and 1.5, surface tension-viscous k3 = 2.30
-and 1.33) are written once, in the solver (fortran/slick_fay.f90); these functions call
+and 1.33) are written once, in the solver (fortran/scene/slick_fay.f90); these functions call
 them, so that the solver's summary and Python agree to the last bit.
 """
 

@@ -1,4 +1,4 @@
-"""Oil presets a case can name with ``&fluid oil = 'NAME'`` (fortran/slick_oils.f90).
+"""Oil presets a case can name with ``&fluid oil = 'NAME'`` (fortran/scene/slick_oils.f90).
 
 Source: producers' data sheets as listed in the Anton Paar Wiki, "Viscosity of crude oil":
 kinematic viscosity at a stated temperature and API gravity; density is

@@ -57,7 +57,7 @@ def api():
 
 @pytest.fixture(scope="session")
 def probes():
-    """The solver's parts one at a time (fortran/slick_probes.f90)."""
+    """The solver's parts one at a time (fortran/api/slick_probes.f90)."""
     from pyslick import _probes
 
     return _probes.slick_probes

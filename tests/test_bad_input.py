@@ -307,7 +307,7 @@ def test_plot_of_a_folder_that_does_not_exist_says_so(tmp_path):
         "e.g. runs/cr092)"]
 
 
-#: Each fault of the README's status table (fortran/slick_status.f90) but "ok", provoked
+#: Each fault of the README's status table (fortran/base/slick_status.f90) but "ok", provoked
 #: by the test below at every entry point that can meet it.
 FAULTS = ["usage", "missing_file", "bad_syntax", "bad_value", "output_failed", "unstable",
           "no_bracket", "interrupted", "unfinished_run"]

@@ -11,12 +11,16 @@ from conftest import ROOT
 FORTRAN = ROOT / "fortran"
 
 
+def _path(module: str):
+    """The source of `module`, in whichever part's folder it is."""
+    found = [path for suffix in (".f90", ".fypp") for path in FORTRAN.glob(f"*/{module}{suffix}")]
+    if len(found) != 1:
+        raise FileNotFoundError(module)
+    return found[0]
+
+
 def _source(module: str) -> str:
-    for suffix in (".f90", ".fypp"):
-        path = FORTRAN / f"{module}{suffix}"
-        if path.is_file():
-            return path.read_text()
-    raise FileNotFoundError(module)
+    return _path(module).read_text()
 
 
 def _uses(text: str) -> set[str]:
@@ -53,8 +57,28 @@ def test_the_architecture_table_is_the_code():
         above |= {m[len("slick_"):] for m in (first, second) if m}
 
 
+def test_each_part_builds_on_the_parts_before_it():
+    # docs/architecture.md's tables, one per folder in the parts' order: each module is in
+    # the folder its table names, and uses only its own part's modules and earlier parts'.
+    text = (ROOT / "docs" / "architecture.md").read_text()
+    parts = re.findall(r"^### `fortran/(\w+)/`$", text, re.M)
+    assert parts == ["base", "core", "scene", "run", "api"]
+    part_of = {}
+    for k, part in enumerate(parts):
+        section = text.split(f"### `fortran/{part}/`")[1].split("\n### ")[0].split("\n## ")[0]
+        for module in re.findall(r"^\| `(slick_\w+)`", section, re.M):
+            part_of[module[len("slick_"):]] = k
+    folders = {path.stem[len("slick_"):]: path.parent.name for path in FORTRAN.glob("*/slick_*.*")}
+    assert set(folders) == set(part_of) - {"build"}, set(folders) ^ set(part_of)
+    assert all(parts[part_of[module]] == folder for module, folder in folders.items())
+    later = {module: sorted(used for used in _uses(_source(f"slick_{module}")) - {"build"}
+                            if part_of[used] > part_of[module])
+             for module in folders}
+    assert not any(later.values()), {m: u for m, u in later.items() if u}
+
+
 def test_the_interactions_are_declared_alike():
-    phases = (FORTRAN / "slick_phases.f90").read_text()
+    phases = _source("slick_phases")
     constants = {int(k): name for name, k in
                  re.findall(r"integer, parameter :: interaction_(\w+) = (\d+)", phases)
                  if name not in ("none", "count")}
@@ -63,7 +87,7 @@ def test_the_interactions_are_declared_alike():
     receives = re.search(r"partner_receives\(interaction_count\) = \[(.*?)\]", phases,
                          re.S).group(1)
     receives = [flag == ".true." for flag in re.findall(r"\.(?:true|false)\.", receives)]
-    loops = (FORTRAN / "slick_pair_loops.fypp").read_text()
+    loops = _source("slick_pair_loops")
     block = loops[loops.index("#:set INTERACTIONS = ["):]
     rows = re.findall(r"^  \('(\w+)', '(?:[^']|'')*',\s*&?\s*(True|False),", block, re.M)
     assert [name for name, _ in rows] == named
@@ -105,7 +129,7 @@ def _procedures(path) -> list[tuple[str, int, int]]:
 
 
 def test_no_procedure_is_long_or_takes_many_arguments():
-    sources = sorted(FORTRAN.glob("*.f90")) + sorted(FORTRAN.glob("*.fypp"))
+    sources = sorted(FORTRAN.glob("*/*.f90")) + sorted(FORTRAN.glob("*/*.fypp"))
     procedures = {(path.name, name): (length, arguments)
                   for path in sources for name, length, arguments in _procedures(path)}
     assert len(procedures) > 300 and procedures[("slick_case.fypp", "check_case")][1] == 3

@@ -1,4 +1,4 @@
-"""The particle table (fortran/slick_particles.fypp): every field follows the particles
+"""The particle table (fortran/core/slick_particles.fypp): every field follows the particles
 when they are reordered, removed or duplicated, the half-step fields with them."""
 
 from __future__ import annotations
