@@ -132,16 +132,11 @@ py.install_sources(
   'pyslick/paper.py',
   'pyslick/sweep.py',
   'pyslick/calibrate.py',
-  'pyslick/circular.py',
   'pyslick/handoff.py',
   'pyslick/oils.py',
   'pyslick/result.py',
   'pyslick/shallow_water.py',
   'pyslick/runner.py',
-  'pyslick/spills.py',
-  'pyslick/validation.py',
-  'pyslick/study.py',
-  'pyslick/studies.py',
   'pyslick/analysis.py',
   'pyslick/convergence.py',
   'pyslick/ladder.py',
@@ -149,3 +144,11 @@ py.install_sources(
   'pyslick/ticker.py',
   'pyslick/plot.py',
   subdir: 'pyslick')
+# The studies of docs/validation.md (python -m pyslick validate).
+py.install_sources(
+  'pyslick/studies/__init__.py',
+  'pyslick/studies/study.py',
+  'pyslick/studies/floating.py',
+  'pyslick/studies/circular.py',
+  'pyslick/studies/spills.py',
+  subdir: 'pyslick/studies')

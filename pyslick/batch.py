@@ -3,7 +3,7 @@ when its effective case and the solver's build are the same (is_run_of), a finis
 when it also completed (is_finished); run_one runs a case in a worker process (going on
 from a checkpoint it left); execute runs a batch on local processes or on the workers of
 a Dask cluster, sharing the cores. The CR sweep (pyslick.sweep), the studies
-(pyslick.validation, pyslick.circular) and calibrate use it.
+(pyslick.studies) and calibrate use it.
 
 Workers are processes: the Fortran core keeps per-process state, so one run per process
 at a time.

@@ -1,4 +1,4 @@
-"""The circular slick's validation (pyslick.circular): the axisymmetric similarity solution
+"""The circular slick's validation (pyslick.studies.circular): the axisymmetric similarity solution
 it compares with, its analysis of a run, and its section of docs/validation.md."""
 
 import dataclasses
@@ -9,7 +9,8 @@ import pytest
 
 from conftest import write_case
 import pyslick
-from pyslick import analysis, circular, fay, studies, study
+from pyslick import analysis, fay, studies
+from pyslick.studies import circular, study
 
 
 @pytest.mark.parametrize("froude", [0.6, 1.0, 1.3])

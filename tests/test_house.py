@@ -137,3 +137,10 @@ def test_no_procedure_is_long_or_takes_many_arguments():
     many = {key: count for key, (_, count) in procedures.items() if count > MOST_ARGUMENTS}
     assert not long, long
     assert not many, many
+
+
+def test_meson_installs_every_module_of_the_package():
+    # An editable install finds a module only if meson lists it.
+    listed = set(re.findall(r"'(pyslick/[\w/]+\.py)'", (ROOT / "meson.build").read_text()))
+    present = {str(path.relative_to(ROOT)) for path in (ROOT / "pyslick").rglob("*.py")}
+    assert listed == present, (sorted(listed - present), sorted(present - listed))

@@ -79,7 +79,7 @@ def test_a_stated_b_and_the_paper_scene_keep_their_values(tmp_path):
 
 
 def test_the_spills_study_changes_only_the_oil_the_column_and_its_resolution():
-    from pyslick import spills
+    from pyslick.studies import spills
 
     runs = spills.runs()
     assert len(runs) == len(spills.SPILLS) * len(spills.RESOLUTIONS)

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pyslick import circular, shallow_water, validation
+from pyslick import shallow_water
+from pyslick.studies import circular, floating as validation
 
 REDUCED = 9.81 * 0.15                 # the paper's oil on water, m/s2
 T_F = math.sqrt(1.0 / REDUCED)        # Eq. 10 for the 1 m column, s

@@ -10,7 +10,8 @@ import pytest
 
 from conftest import SMALL_CASE, write_case
 import pyslick
-from pyslick import analysis, study, validation
+from pyslick import analysis
+from pyslick.studies import floating as validation, study
 from pyslick.result import Result
 from pyslick.convergence import grid_convergence
 

@@ -1,17 +1,16 @@
-"""``python -m pyslick validate``: the studies of docs/validation.md (pyslick.study), each
+"""``python -m pyslick validate``: the studies of docs/validation.md (pyslick.studies.study), each
 run or reused and written as its own section of the document, the others kept."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
-from . import circular, spills, validation
+from . import circular, floating, spills
 from .study import Study
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 #: The studies docs/validation.md has, each its own section, in the document's order.
-STUDIES: dict[str, Study] = {study.name: study for study in (validation.STUDY, circular.STUDY,
+STUDIES: dict[str, Study] = {study.name: study for study in (floating.STUDY, circular.STUDY,
                                                               spills.STUDY)}
 #: name -> what it validates.
 SECTIONS = {name: study.about for name, study in STUDIES.items()}
@@ -58,11 +57,3 @@ def validate(output_root: Path = ROOT / "runs", workers: int = 2, long: bool = F
             write_section(name, chosen.document(chosen.run(output_root, workers, long),
                                                 path.parent), path)
     return path
-
-
-def main() -> None:  # pragma: no cover - the command line
-    print(validate(workers=int(os.environ.get("PYSLICK_WORKERS", "2"))))
-
-
-if __name__ == "__main__":  # pragma: no cover
-    main()

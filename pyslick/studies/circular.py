@@ -23,16 +23,17 @@ from pathlib import Path
 
 import numpy as np
 
-from . import fay, shallow_water
-from .case import Case
-from . import analysis, study
-from .analysis import (Fit, fronts, plot_profile_against,
+from .. import fay, shallow_water
+from ..case import Case
+from .. import analysis
+from . import study
+from ..analysis import (Fit, fronts, plot_profile_against,
                        spill_of, table_cell)
-from .convergence import grid_convergence
-from .result import Result, load_result, read_snapshot
+from ..convergence import grid_convergence
+from ..result import Result, load_result, read_snapshot
 from .study import Run, Study
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 CASE = ROOT / "cases" / "circular.nml"
 #: Where Fay's law is compared, in t_f; the 2-5 t_f window is the one every run reaches.
 WINDOW = (2.0, 8.0)
@@ -97,8 +98,8 @@ def run_studies(output_root: Path = ROOT / "runs", long: bool = False,
     a result. A run that ended, completed or stopped by the solver's checks, is reused (its
     series up to the stop are part of what the section reports); an interrupted one goes
     on from its checkpoint."""
-    from .errors import SimulationError
-    from .batch import is_run_of, run_one
+    from ..errors import SimulationError
+    from ..batch import is_run_of, run_one
 
     directory = output_root / "validation"
     out = {}
@@ -228,7 +229,7 @@ def kernel_sums(radius: np.ndarray, height: np.ndarray, area: np.ndarray, h: flo
     its own and its neighbours' sums. Only for particles more than a support from the
     free surface and the walls, which the sum does not see."""
     from scipy.spatial import cKDTree
-    from ._probes import slick_probes
+    from .._probes import slick_probes
 
     kind = int(slick_probes.kernel_number(kernel))
     near = radius < 2 * h
@@ -911,5 +912,5 @@ def _run(output_root: Path, workers: int, long: bool) -> dict[str, Result]:
     return run_studies(output_root, long)
 
 
-STUDY = Study("circular", "the circular slick (cases/circular.nml, pyslick.circular)", _run,
+STUDY = Study("circular", "the circular slick (cases/circular.nml, pyslick.studies.circular)", _run,
               section)

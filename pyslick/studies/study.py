@@ -1,8 +1,8 @@
 """A study of docs/validation.md: a set of runs of one shipped case, each with some case
 variables changed and run to its own end time in t_f, in ``<output_root>/validation/<run>/``
 (a finished run of the same effective case is reused); its analysis and its section of
-the document are its module's (pyslick.validation: the floating slick; pyslick.circular:
-the circular slick); pyslick.studies runs them and writes the document."""
+the document are its module's (floating: the floating slick; circular: the circular
+slick; spills: every oil and spill); pyslick.studies runs them and writes the document."""
 
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import fay
-from .case import Case
-from .result import Result, load_result
+from .. import fay
+from ..case import Case
+from ..result import Result, load_result
 
 
 @dataclass(frozen=True)
@@ -65,8 +65,8 @@ def run_all(runs: list[Run], source: Path, output_root: Path, workers: int = 2,
     `workers` at a time, the long ones only if `long`; name -> Result of every run that
     has a result. A run the solver's checks stopped keeps its series to the stop, marked
     with why (its status), and is reported as such."""
-    from .batch import is_finished, local_pool, run_one
-    from .errors import SimulationError
+    from ..batch import is_finished, local_pool, run_one
+    from ..errors import SimulationError
 
     every = {run.name: run for run in runs}
     cases = {name: case_of(run, output_root, source) for name, run in every.items()}

@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import case_value_in_words, fit, fronts, spill_of, table_cell, value_at
-from .result import Result
+from ..analysis import case_value_in_words, fit, fronts, spill_of, table_cell, value_at
+from ..result import Result
 from .study import Run, Study, run_all
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 CASE = ROOT / "cases" / "floating.nml"
 #: (oil density kg/m3, column height m) of each spill: the oils in the paper's 1 m
 #: column, and the paper's oil in a smaller and a larger one (square columns, as the
@@ -173,5 +173,5 @@ def _plot(results: dict[str, Result], path: Path) -> None:
     plt.close(figure)
 
 
-STUDY = Study("spills", "every oil and every spill (cases/floating.nml, pyslick.spills)",
+STUDY = Study("spills", "every oil and every spill (cases/floating.nml, pyslick.studies.spills)",
               run_studies, document)

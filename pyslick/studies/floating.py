@@ -16,15 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import (FIT_WINDOW, Fit, Front, Spill, case_value_in_words, fay_axisymmetric,
+from ..analysis import (FIT_WINDOW, Fit, Front, Spill, case_value_in_words, fay_axisymmetric,
                        fay_planar, fit, fronts, planar_k1, plot_profile_against,
                        shallow_water_of, shallow_water_table, similarity_shape,
                        spill_of, time_against_error, value_at)
-from .convergence import grid_convergence
-from .result import Result
+from ..convergence import grid_convergence
+from ..result import Result
 from .study import Run, Study, run_all
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 CASE = ROOT / "cases" / "floating.nml"
 #: The studies: name -> runs. The floating slick itself is run at dx = 0.02 m; the
 #: studies that compare variants do so at dx = 0.04 m, where a run to 8 t_f takes
