@@ -31,7 +31,7 @@
 !> and take new ids; the caller then makes each copy the daughter it is.
 module slick_refinement
   use slick_kinds, only: dp, hp, wp, dims
-  use slick_particles, only: particle_set, remap_particles
+  use slick_particles, only: particle_set, remap_particles, merge_particles
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
@@ -311,44 +311,22 @@ contains
 
   contains
 
-    !> Put the group's merged state into its first member: mass, momentum and volume
-    !> kept, at the centre of mass, one level coarser.
+    !> Put the group's merged state into its first member (merge_particles: each field
+    !> by its rule in the particle table), one level coarser; the kinetic energy the
+    !> merge takes, sum m_i v_i^2 / 2 - m v^2 / 2, counted.
     subroutine merge_group(members)
       integer, intent(in) :: members(:)
-      real(dp) :: mass(size(members)), volume(size(members)), total, momentum(dims)
-      integer :: d, leader
-      leader = members(1)
+      real(dp) :: mass(size(members)), total, momentum(dims)
+      integer :: d
       mass = real(particles%mass(members), dp)
       total = sum(mass)
-      volume = mass / real(particles%density(members), dp)
       energy_lost = energy_lost + 0.5_dp * sum(mass * sum(real(particles%vel(members, :), &
                                                               dp)**2, dim=2))
       do d = 1, dims
         momentum(d) = sum(mass * real(particles%vel(members, d), dp))
-        particles%pos(leader, d) = real(sum(mass * real(particles%pos(members, d), dp)) &
-                                        / total, hp)
-        particles%vel(leader, d) = real(momentum(d) / total, wp)
       end do
       energy_lost = energy_lost - 0.5_dp * sum(momentum**2) / total
-      particles%pressure(leader) = real(sum(volume * real(particles%pressure(members), dp)) &
-                                        / sum(volume), wp)
-      particles%sound_speed(leader) = real(sum(volume &
-        * real(particles%sound_speed(members), dp)) / sum(volume), wp)
-      particles%density(leader) = real(total / sum(volume), wp)
-      particles%smoothing_length(leader) = real(2.0_dp * sum(mass &
-        * real(particles%smoothing_length(members), dp)) / total, wp)
-      particles%mass(leader) = real(total, wp)
-      particles%level(leader) = particles%level(leader) + 1
-      if (allocated(particles%vel_half)) then
-        do d = 1, dims
-          particles%vel_half(leader, d) = real(sum(mass * real(particles%vel_half(members, d), &
-                                                                 dp)) / total, wp)
-        end do
-        particles%density_half(leader) = real(total / sum(mass &
-          / real(particles%density_half(members), dp)), wp)
-        particles%smoothing_length_half(leader) = real(2.0_dp * sum(mass &
-          * real(particles%smoothing_length_half(members), dp)) / total, wp)
-      end if
+      call merge_particles(particles, members)
     end subroutine merge_group
 
   end subroutine coarsen_particles
