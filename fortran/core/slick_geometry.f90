@@ -5,7 +5,8 @@
 !> and every sum over pairs weighs a particle with its mass over its measure; so a
 !> geometry is its measure here, and the terms of its own (the ring forms of the pair
 !> terms, the hoop term of Eq. 5) chosen before the time loop. A new geometry is a
-!> constant, a name and its measure.
+!> constant, a name and its measure here and a row of GEOMETRIES in slick_pair_loops
+!> (docs/architecture.md, "Where to add").
 module slick_geometry
   use slick_kinds, only: dp, pi
   implicit none
