@@ -96,30 +96,12 @@ contains
     type(solver_state), intent(inout) :: state
     logical, intent(in) :: renormalise
     logical :: enough
-    integer :: splits, merges
-    real(dp) :: energy_lost
     associate (p => state%particles, images => state%axis_images)
       if (images > 0) call mirror_images(p, images, state%model%axis_x)
       state%support = real(kernel_support_factor, wp) * p%smoothing_length
       if (pairs_are_stale(p%pos, state%support, state%skin, p%moving, state%pairs)) then
-        if (state%levels%levels > 1) then
-          if (state%levels%layer_particles > 0) call follow_layer(state%levels, p)
-          call refine_particles(p, state%phases%count, moving_phase_count(state%phases), &
-                                state%levels, splits)
-          call coarsen_particles(p, state%phases%count, moving_phase_count(state%phases), &
-                                 state%levels, merges, energy_lost)
-          state%splits = state%splits + splits
-          state%merges = state%merges + merges
-          state%merge_energy_lost = state%merge_energy_lost + energy_lost
-          if (splits + merges > 0) then
-            call fit_work_space(state)
-            state%support = real(kernel_support_factor, wp) * p%smoothing_length
-          end if
-        end if
+        call rearrange_particles(state)
         if (images > 0) then
-          call split_rings(p, state%phases%count, moving_phase_count(state%phases), &
-                           state%model%axis_x, state%model%axis_split_area, splits)
-          if (splits > 0) call fit_work_space(state)
           call place_images(p, images, state%model%axis_x, real(kernel_support_factor, wp) &
                             * maxval(p%smoothing_length(1:p%moving)) + state%skin, &
                             state%model%axis_park, enough)
@@ -149,6 +131,38 @@ contains
       if (images > 0) call mirror_images(p, images, state%model%axis_x)
     end associate
   end subroutine refresh_pressure
+
+  !> At a build of the neighbour list, the particles split and merged where the scene's
+  !> criteria mark them (docs/model.md): the levels' bands or the layer's thickness
+  !> (split above a level's band, merged below it), then the rings' area beside the axis
+  !> of the circular slick; the run's counts of the levels' splits and merges, and the
+  !> kinetic energy the merges took, kept here. The work arrays follow the new count.
+  subroutine rearrange_particles(state)
+    type(solver_state), intent(inout) :: state
+    integer :: splits, merges
+    real(dp) :: energy_lost
+    associate (p => state%particles)
+      if (state%levels%levels > 1) then
+        if (state%levels%layer_particles > 0) call follow_layer(state%levels, p)
+        call refine_particles(p, state%phases%count, moving_phase_count(state%phases), &
+                              state%levels, splits)
+        call coarsen_particles(p, state%phases%count, moving_phase_count(state%phases), &
+                               state%levels, merges, energy_lost)
+        state%splits = state%splits + splits
+        state%merges = state%merges + merges
+        state%merge_energy_lost = state%merge_energy_lost + energy_lost
+        if (splits + merges > 0) then
+          call fit_work_space(state)
+          state%support = real(kernel_support_factor, wp) * p%smoothing_length
+        end if
+      end if
+      if (state%axis_images > 0) then
+        call split_rings(p, state%phases%count, moving_phase_count(state%phases), &
+                         state%model%axis_x, state%model%axis_split_area, splits)
+        if (splits > 0) call fit_work_space(state)
+      end if
+    end associate
+  end subroutine rearrange_particles
 
   !> The rates of the present state (state%rates): pairs, kernels and pressure
   !> refreshed, then the sums. What a step integrates, and what the probes return.
