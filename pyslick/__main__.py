@@ -106,7 +106,7 @@ def command_check(args: argparse.Namespace) -> int:
     case = Case.load(args.case)
     if overrides:
         case.replace(**overrides).check()
-    settings = "".join(f" with --set {pair}" for pair in args.set)
+    settings = " with " + " ".join(f"--set {pair}" for pair in args.set) if args.set else ""
     print(f"pyslick: {args.case}{settings} is a valid case")
     return 0
 

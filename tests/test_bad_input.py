@@ -291,6 +291,10 @@ def test_check_takes_the_overrides_a_run_would(small_case):
     good = subprocess.run([sys.executable, "-m", "pyslick", "check", str(small_case), "--set",
                            "cr=0.5"], capture_output=True, text=True)
     assert good.returncode == 0 and "with --set cr=0.5 is a valid case" in good.stdout
+    both = subprocess.run([sys.executable, "-m", "pyslick", "check", str(small_case), "--set",
+                           "cr=0.5", "--set", "av_alpha=0.1"], capture_output=True, text=True)
+    assert both.stdout.strip() == (f"pyslick: {small_case} with --set cr=0.5 --set "
+                                   "av_alpha=0.1 is a valid case")
     bad = subprocess.run([sys.executable, "-m", "pyslick", "check", str(small_case), "--set",
                           "cr=1.5"], capture_output=True, text=True)
     assert bad.returncode == 5 and bad.stderr.strip().splitlines() == [
