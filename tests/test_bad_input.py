@@ -240,7 +240,14 @@ def test_every_command_and_argument_has_help():
             assert action.help, f"python -m pyslick {name}: {action.dest} has no help"
 
 
-@pytest.mark.parametrize("path", sorted(CASES.glob("*.nml")), ids=lambda p: p.name)
+#: The shipped cases whose first steps take seconds (60,000 particles and more): slow.
+HEAVY_CASES = ("floating.nml", "circular.nml")
+
+
+@pytest.mark.parametrize("path", [pytest.param(path, marks=pytest.mark.slow)
+                                  if path.name in HEAVY_CASES else path
+                                  for path in sorted(CASES.glob("*.nml"))],
+                         ids=lambda p: p.name)
 def test_every_shipped_case_steps(path, tmp_path):
     """Each shipped case is accepted and takes its first 2 ms (15-20 steps) without a warning
     or a diagnosis, every value finite, every particle it set up still there."""

@@ -45,6 +45,7 @@ def test_tables_agree_with_the_runs(swept, small_case, tmp_path, monkeypatch):
     assert float(times[0]["wall_time_s"]) == swept.results[0.5].wall_time
 
 
+@pytest.mark.slow
 def test_markdown_tables_and_figures(swept):
     table2 = (swept.directory / "table2.md").read_text()
     assert "| 0.90 |" in table2 and "3.0971" in table2
