@@ -142,7 +142,7 @@ def _stage(what: str, every: float = STAGE_HEARTBEAT_S):
     runs and one when it ends, with its time: a quiet command still says what it is
     doing, and that it is alive."""
     from .batch import batch_progress
-    from .runner import progress
+    from .runner import progress, step_words
     from .ticker import ticking
 
     start = time.monotonic()
@@ -164,11 +164,10 @@ def _stage(what: str, every: float = STAGE_HEARTBEAT_S):
             # A run in this process (the slicks' stages): how far, its pace since the
             # line before, and the time left at that pace.
             step, total = reached
-            line += f", {100 * step / total:.0f} % (step {step} of {total}"
+            pace = None
             if before is not None and before[1] == total and step > before[0]:
                 pace = (step - before[0]) / (now - before[2])
-                line += f", {pace:.3g} steps/s, about {(total - step) / pace:.0f} s left"
-            line += ")"
+            line += ", " + step_words(step, total, pace)
             before = (step, total, now)
         print(line, flush=True)
 

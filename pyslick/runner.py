@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -81,6 +81,15 @@ QUIET, CALLER_DRAWS = 1, 2
 LINE_EVERY_S = 20.0
 
 
+def step_words(step: int, total: int, pace: float | None = None) -> str:
+    """How far a run is, as the progress lines say it: ``40 % (step 1600 of 4000, 3.19e+03
+    steps/s, about 1 s left)``, the pace (steps/s) and time left where a pace is known."""
+    words = f"{100 * step / total:.0f} % (step {step} of {total}"
+    if pace:
+        words += f", {pace:.3g} steps/s, about {(total - step) / pace:.0f} s left"
+    return words + ")"
+
+
 class ProgressDisplay:
     """The progress of the run in progress in this process, drawn from another thread
     while it runs: a tqdm bar on a terminal or in a notebook (percentage, steps per second,
@@ -89,22 +98,22 @@ class ProgressDisplay:
 
     def __init__(self, label: str, shown: bool, poll_s: float = 0.1) -> None:
         self.label, self.shown, self.poll_s = label, shown, poll_s
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._ticks = contextlib.ExitStack()
         self._bar = None
-        self._reached: tuple[int, int] | None = None
+        self._drawn = sys.stdout.isatty() or "ipykernel" in sys.modules
+        self._tenth, self._last_line = 1, time.monotonic()
+        self._paced: tuple[int, float] | None = None
 
     def __enter__(self) -> "ProgressDisplay":
         if self.shown:
-            self._thread = threading.Thread(target=self._draw, daemon=True)
-            self._thread.start()
+            from .ticker import ticking
+
+            self._ticks.enter_context(ticking(self.poll_s, self._draw))
         return self
 
     def ended(self, completed: bool) -> None:
         """The run returned: stop drawing; a completed run's bar shows its last step."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join()
+        self._ticks.close()
         if self._bar is not None:
             if completed:
                 self._bar.update(self._bar.total - self._bar.n)
@@ -115,41 +124,35 @@ class ProgressDisplay:
         self.ended(completed=False)
 
     def _draw(self) -> None:
-        drawn = sys.stdout.isatty() or "ipykernel" in sys.modules
-        tenth, last_line = 1, time.monotonic()
-        paced: tuple[int, float] | None = None
-        while not self._stop.wait(self.poll_s):
-            reached = progress()
-            if reached is None:
-                continue
-            step, total = reached
-            if drawn:
-                if self._bar is None:
-                    from tqdm.auto import tqdm
+        reached = progress()
+        if reached is None:
+            return
+        step, total = reached
+        if self._drawn:
+            if self._bar is None:
+                from tqdm.auto import tqdm
 
-                    # (a terminal that reports no width, as a bare pseudo-terminal does,
-                    # gets no bar from tqdm: give it the usual 80 by 24)
-                    sized = sys.stdout.isatty() and os.get_terminal_size().columns > 0
-                    # (the file's name: a bar's width is the terminal's)
-                    self._bar = tqdm(total=total, initial=step,
-                                     desc=f"pyslick: {Path(self.label).name}",
-                                     unit="step", file=sys.stdout,
-                                     **({"dynamic_ncols": True} if sized
-                                        else {"ncols": 80, "nrows": 24}))
-                self._bar.update(step - self._bar.n)
-                continue
-            now = time.monotonic()
-            if paced is None:
-                paced = (step, now)
-            if 10 * step >= tenth * total or now - last_line >= LINE_EVERY_S:
-                line = f"pyslick: {self.label}: {100 * step / total:.0f} % (step {step} of {total}"
-                if step > paced[0]:
-                    pace = (step - paced[0]) / (now - paced[1])
-                    line += f", {pace:.3g} steps/s, about {(total - step) / pace:.0f} s left"
-                print(line + ")", flush=True)
-                while 10 * step >= tenth * total:
-                    tenth += 1
-                last_line = now
+                # (a terminal that reports no width, as a bare pseudo-terminal does, gets
+                # no bar from tqdm: give it the usual 80 by 24)
+                sized = sys.stdout.isatty() and os.get_terminal_size().columns > 0
+                # (the file's name: a bar's width is the terminal's)
+                self._bar = tqdm(total=total, initial=step,
+                                 desc=f"pyslick: {Path(self.label).name}", unit="step",
+                                 file=sys.stdout,
+                                 **({"dynamic_ncols": True} if sized
+                                    else {"ncols": 80, "nrows": 24}))
+            self._bar.update(step - self._bar.n)
+            return
+        now = time.monotonic()
+        if self._paced is None:
+            self._paced = (step, now)
+        if 10 * step >= self._tenth * total or now - self._last_line >= LINE_EVERY_S:
+            first, since = self._paced
+            pace = (step - first) / (now - since) if step > first else None
+            print(f"pyslick: {self.label}: {step_words(step, total, pace)}", flush=True)
+            while 10 * step >= self._tenth * total:
+                self._tenth += 1
+            self._last_line = now
 
 
 def progress() -> tuple[int, int] | None:
