@@ -144,3 +144,15 @@ def test_meson_installs_every_module_of_the_package():
     listed = set(re.findall(r"'(pyslick/[\w/]+\.py)'", (ROOT / "meson.build").read_text()))
     present = {str(path.relative_to(ROOT)) for path in (ROOT / "pyslick").rglob("*.py")}
     assert listed == present, (sorted(listed - present), sorted(present - listed))
+
+
+def test_the_reference_cites_no_dated_note():
+    # The reference docs and the code say what holds now; the dated notes are history.
+    reference = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    code = [path for part in ("fortran", "pyslick", "tests", "benchmarks", "scripts")
+            for path in sorted((ROOT / part).rglob("*")) if path.suffix in
+            (".f90", ".fypp", ".c", ".py", ".sh", ".build")]
+    assert len(reference) > 8 and len(code) > 80
+    citing = [str(path.relative_to(ROOT)) for path in reference + code
+              if path.name != "test_house.py" and "docs/notes/" in path.read_text()]
+    assert not citing, citing
