@@ -1,5 +1,6 @@
 """Levels of resolution against one spacing: the floating slick (cases/floating.nml, the
-hydrostatic split that levels need in both) at one finest spacing, once in uniform water
+hydrostatic split that levels need in both; or another slick case, --case) at one finest
+spacing, once in uniform water
 and once with the water in levels (&scene water_levels), to the same end, one run after
 the other on the same threads. Reports each run's moving particles, time loop and
 particle-steps/s, the extent (where the thickness profile crosses its threshold,
@@ -11,8 +12,11 @@ front's mean Froude number over 2-5 t_f; writes the table to benchmarks/levels.j
     python benchmarks/levels.py --dx 0.04 --levels 2 --threads 2
     python benchmarks/levels.py --reuse              # the runs already in runs/levels-*
     python benchmarks/levels.py --same-step          # the levels at the uniform run's step
+    python benchmarks/levels.py --case cases/circular.nml --dx 0.04 --levels 2 \
+        --output benchmarks/levels_circular.json       # the circular slick (~15 min)
 
-Runs go to runs/levels-<dx>-<levels>[-far<depth>]/ under the working directory; with
+Runs go to runs/levels-<dx>-<levels>[-far<depth>]/ (runs/<case>-levels-... for another
+case than the floating slick) under the working directory; with
 --reuse a completed run there is read, not rerun (whatever build made it: remove a run's
 directory to measure it again).
 """
@@ -41,10 +45,11 @@ T_F = (1, 2, 3, 4, 5)
 
 def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: bool,
         far: float | None = None, near: float | None = None,
-        time_step: float | None = None):
-    """One run of the floating slick; its Result. `time_step` (s) fixes the step (by
-    default from the case's CFL, force and viscous limits)."""
-    name = (f"levels-{dx:g}-{levels}" + (f"-near{near:g}" if near and levels > 1 else "")
+        time_step: float | None = None, case_path: Path = CASE):
+    """One run of the slick of `case_path`; its Result. `time_step` (s) fixes the step
+    (by default from the case's CFL, force and viscous limits)."""
+    prefix = "" if case_path.resolve() == CASE else f"{case_path.stem}-"
+    name = (f"{prefix}levels-{dx:g}-{levels}" + (f"-near{near:g}" if near and levels > 1 else "")
             + (f"-far{far:g}" if far and levels > 1 else "")
             + (f"-dt{time_step:.6e}" if time_step else ""))
     directory = root / name
@@ -55,8 +60,8 @@ def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: boo
                 return result
         except OutputError:
             pass
-    case = pyslick.Case.load(CASE)
-    values = effective_case(CASE)
+    case = pyslick.Case.load(case_path)
+    values = effective_case(case_path)
     t_f = pyslick.fay.phase_end_time(values["scene"]["column_height"],
                                      values["fluid"]["oil_density"],
                                      values["fluid"]["water_density"])
@@ -94,6 +99,8 @@ def measures(result) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--case", type=Path, default=CASE, help="the slick case (default "
+                        "cases/floating.nml)")
     parser.add_argument("--dx", type=float, default=0.02, help="finest spacing, m")
     parser.add_argument("--levels", type=int, default=3, help="water_levels of the run in levels")
     parser.add_argument("--far", type=float, default=None,
@@ -109,12 +116,13 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=ROOT / "benchmarks" / "levels.json")
     args = parser.parse_args()
     root = Path("runs")
-    uniform_run = run(args.dx, 1, args.end, args.threads, root, args.reuse)
+    uniform_run = run(args.dx, 1, args.end, args.threads, root, args.reuse,
+                      case_path=args.case)
     uniform = measures(uniform_run)
     step = uniform_run.summary["time_step_s"] if args.same_step else None
     levels = measures(run(args.dx, args.levels, args.end, args.threads, root, args.reuse,
-                          args.far, args.near, step))
-    table = {"dx_m": args.dx, "levels": args.levels, "level_depth_m": args.near,
+                          args.far, args.near, step, args.case))
+    table = {"case": args.case.resolve().relative_to(ROOT).as_posix(), "dx_m": args.dx, "levels": args.levels, "level_depth_m": args.near,
              "far_level_depth_m": args.far,
              "end_t_f": args.end, "same_time_step": args.same_step,
              "hydrostatic_split_m": SPLIT, "uniform": uniform, "in_levels": levels,

@@ -301,7 +301,7 @@ def test_a_ring_grown_past_two_cells_is_split_in_two(probes):
     vx, vy = np.array([0.1, -0.2, 0.3]), np.array([1.0, 2.0, 3.0])
     values = particle_matrix(probes, x=x, y=y, vx=vx, vy=vy, mass=mass, density=density,
                              smoothing_length=np.ones(x.size))
-    grown, laid, gid = probes.ring_split(values, AXIS, 2 * dx**2)
+    grown, laid, gid = probes.ring_split(values, AXIS, dx)
     gx, gy, gvx, gvy, gmass = (field_of(probes, laid, name)
                                for name in ("x", "y", "vx", "vy", "mass"))
     assert grown == 4

@@ -193,6 +193,89 @@ def test_a_tank_in_levels_stays_at_rest(executable, tmp_path):
         assert before > 0 and abs(after - before) <= 1e-12 * before
 
 
+def test_a_tank_of_rings_in_levels_stays_at_rest(executable, tmp_path):
+    # The same film and water as rings about an axis 0.96 m from the wall: the levels'
+    # lattices, their rings' masses and the images of each level beside the axis hold
+    # it at rest as the planar tank.
+    rings = (LEVELS_TANK.replace("tank_length = 0.96", "tank_length = 1.92")
+             .replace("column_width = 0.96", "column_width = 1.92")
+             .replace("column_centre = 0.48", "column_centre = 0.96")
+             .replace("&scene", "&scene\n  geometry = 'axisymmetric'\n  symmetry = .true."))
+    start = _run(executable, tmp_path, rings.replace("end_time = 2.0", "end_time = 1.0e-4"),
+                 "start")
+    result = _run(executable, tmp_path, rings.replace("end_time = 2.0", "end_time = 1.0"),
+                  "levels")
+    assert result.time[-1] == pytest.approx(1.0)
+    p, initial = result.particles, start.particles
+    water = initial["phase"] == 2
+    radius = initial["x"] - 0.96
+    # Each particle is its cell's ring in its level (h = 1.3 s): the cells' sections,
+    # m / (2 pi r rho), fill the water's section but for the oil's draft (0.085 m).
+    spacing = initial["smoothing_length"] / 1.3
+    assert set(np.round(spacing[water] / 0.02, 6)) == {1.0, 2.0, 4.0}
+    section = initial["mass"] / (initial["density"] * 2 * np.pi * radius)
+    assert section[water].sum() == pytest.approx(0.96 * (1.2 - 0.085), rel=1e-8)
+    moving = p["fixed"] == 0
+    speed = np.hypot(p["vx"], p["vy"])[moving]
+    # Largest speed after 1 s under 1 % of sqrt(g h) of the 1.3 m of fluid, at the axis too.
+    assert speed.max() < 0.01 * np.sqrt(9.81 * 1.3)
+    assert speed[(p["x"] - 0.96)[moving] < 0.1].max() < 0.01 * np.sqrt(9.81 * 1.3)
+    for phase in (1, 2):
+        before = initial["mass"][initial["phase"] == phase].sum()
+        after = p["mass"][p["phase"] == phase].sum()
+        assert before > 0 and abs(after - before) <= 1e-12 * before
+
+
+def test_a_ring_split_into_the_finer_lattice_shares_its_mass_by_radius(probes):
+    # A level-1 ring above its band, 0.05 m from the axis: its four daughters stand on
+    # the finer lattice, each with the mass of its own ring of the finer cell (the same
+    # section mass m / (2 pi r)); moved down below the band, they merge back into it.
+    dx = 0.02
+    x, y = np.array([0.05]), np.array([0.51])
+    level = np.array([1], dtype=np.int32)
+    mass = 1000.0 * (2 * dx)**2 * 2 * np.pi * x
+    grown, (gx, gy, gvx, gvy, gmass, _, gh, glevel, _), _, _ = _change(
+        probes, x, y, np.array([0.2]), np.array([-0.7]), mass, np.array([1000.0]), level,
+        coarsen=False, rings=True)
+    assert grown == 4 and np.all(glevel == 0)
+    assert np.allclose(gmass, 1000.0 * dx**2 * 2 * np.pi * gx, rtol=1e-14)
+    assert sorted(np.round(gx - x[0], 12)) == [-dx / 2] * 2 + [dx / 2] * 2
+    assert gmass.sum() == pytest.approx(mass[0], rel=1e-15)
+    # The axial momentum and the ring's centre of mass along the axis are kept.
+    assert (gmass * gvy).sum() == pytest.approx(mass[0] * -0.7, rel=1e-15)
+    assert np.average(gy, weights=gmass) == pytest.approx(y[0], abs=1e-15)
+    left, (mx, my, mvx, mvy, mmass, mdensity, mh, mlevel, _), merges, lost = _change(
+        probes, gx, gy - 0.3, gvx, gvy, gmass, np.full(4, 1000.0), glevel, rings=True)
+    assert (left, merges, mlevel[0]) == (1, 1, 1)
+    assert mx[0] == pytest.approx(x[0], abs=1e-15) and my[0] == pytest.approx(0.21, abs=1e-15)
+    assert mmass[0] == pytest.approx(mass[0], rel=1e-15)
+    assert (mvx[0], mvy[0]) == pytest.approx((0.2, -0.7), abs=1e-15)
+    assert mdensity[0] == pytest.approx(1000.0, rel=1e-15)
+    assert abs(lost) <= 1e-15 * 0.5 * mass[0] * (0.2**2 + 0.7**2)
+
+
+def test_rings_merge_at_the_centre_of_their_section_mass(probes):
+    # Four unequal level-0 rings below the band: the merged ring stands at the mean radius
+    # weighted by m / r (its section's mass, which it keeps) and at their centre of mass
+    # along the axis; mass, axial momentum and volume are kept.
+    dx = 0.02
+    x = np.array([0.300, 0.321, 0.299, 0.322])
+    y = np.array([0.200, 0.201, 0.219, 0.222])
+    density = np.array([1000.0, 1003.0, 998.0, 1001.0])
+    mass = density * dx**2 * 2 * np.pi * x * np.array([1.0, 1.01, 0.99, 1.02])
+    vy = np.array([1.0, -1.0, 0.5, 0.0])
+    left, (gx, gy, _, gvy, gmass, gdensity, _, glevel, _), merges, _ = _change(
+        probes, x, y, np.zeros(4), vy, mass, density, np.zeros(4, dtype=np.int32), rings=True)
+    assert (left, merges, glevel[0]) == (1, 1, 1)
+    section = mass / (2 * np.pi * x)
+    assert gx[0] == pytest.approx(np.average(x, weights=section), rel=1e-14)
+    assert gmass[0] / (2 * np.pi * gx[0]) == pytest.approx(section.sum(), rel=1e-14)
+    assert gy[0] == pytest.approx(np.average(y, weights=mass), rel=1e-14)
+    assert gmass[0] == pytest.approx(mass.sum(), rel=1e-14)
+    assert gmass[0] * gvy[0] == pytest.approx((mass * vy).sum(), rel=1e-14)
+    assert gmass[0] / gdensity[0] == pytest.approx((mass / density).sum(), rel=1e-14)
+
+
 def test_a_particle_above_its_band_is_split_into_the_finer_lattice(probes):
     # Three levels (dx = 0.02 m; floors at 0.5 and 0.2 m): a level-1 particle at 0.55 m
     # (above its band) and a level-2 one at 0.3 m (above its band) are split, one of
@@ -232,14 +315,15 @@ def test_a_particle_above_its_band_is_split_into_the_finer_lattice(probes):
 
 
 def _change(probes, x, y, vx, vy, mass, density, level, dx=0.02, floors=(0.5, 0.2, 0.0),
-            coarsen=True):
+            coarsen=True, rings=False):
     """probes.level_change: the particles after the split (or merge), their fields
-    (x, y, vx, vy, mass, density, h, level, id), the merges and the energy they took."""
+    (x, y, vx, vy, mass, density, h, level, id), the merges and the energy they took;
+    with `rings`, of rings about the axis x = 0."""
     h = 1.3 * dx * 2.0**level
     values = particle_matrix(probes, x=x, y=y, vx=vx, vy=vy, mass=mass, density=density,
                              smoothing_length=h)
-    laid, labels, (count, merges), lost = probes.level_change(values, level, dx,
-                                                              np.array(floors), int(coarsen))
+    laid, labels, (count, merges), lost = probes.level_change(
+        values, level, dx, np.array(floors), [int(coarsen), int(rings)])
     fields = [field_of(probes, laid, name)[:count]
               for name in ("x", "y", "vx", "vy", "mass", "density", "smoothing_length")]
     return count, fields + [labels[:count, 0], labels[:count, 1]], merges, lost
@@ -384,7 +468,8 @@ def _merging_floating(end_time: float, extra: str = "", **changes: str) -> str:
                                  "level_depth and far_level_depth less a support of the "
                                  "finest level, 0.248000 m"),
     ("hydrostatic_split = 0.0", "&sph: hydrostatic_split is out of range; with water_levels"),
-    ("geometry = 'axisymmetric'", "&scene: water_levels is out of range; levels of resolution"),
+    ("water = 'static'", "&scene: water_levels is out of range; levels of resolution "
+                         "(water_levels > 1) are built for water = 'moving'"),
 ])
 def test_levels_that_do_not_fit_are_refused(executable, tmp_path, change, message):
     name = change.split(" =")[0]
@@ -392,8 +477,8 @@ def test_levels_that_do_not_fit_are_refused(executable, tmp_path, change, messag
                      if not line.strip().startswith(name + " ="))
     group = "&sph" if name == "hydrostatic_split" else "&scene"
     text = text.replace(group, f"{group}\n  {change}")
-    if "axisymmetric" in change:
-        text = text.replace("&scene", "&scene\n  symmetry = .true.")
+    if "static" in change:
+        text = text.replace("  hydrostatic_split = 0.24\n", "")
     if "tank_height" not in change and "water_depth = 0.9" in change:
         text = text.replace("tank_height = 1.4", "tank_height = 1.1")
     case = write_case(tmp_path, text, "bad.nml")

@@ -21,9 +21,10 @@ module slick_probes
                              real_field_names, real_field_first, &
                              real_field_matrix, set_real_field_matrix
   use slick_model, only: sph_model
-  use slick_scene, only: build_model, build_phases, split_water_of
+  use slick_scene, only: build_model, build_phases, split_water_of, build_level_map
   use slick_threads, only: automatic_thread_count, oversubscription
   use slick_axis, only: split_rings
+  use slick_geometry, only: geometry_axisymmetric
   use slick_refinement, only: level_map, refine_particles, coarsen_particles, &
                                follow_layer, layer_floor
   use slick_hydrostatic_split, only: split_water, rest_state, exact_rest_state
@@ -158,6 +159,7 @@ contains
     if (code /= status_ok) return
     state%phases = build_phases(case)
     state%model = build_model(case, state%phases)
+    state%levels = build_level_map(case, state%phases)
     if (any(phase < 1 .or. phase > state%phases%count) .or. any(phase(2:) < phase(:n - 1)) &
         .or. phase(1) /= 1) then
       status = status_bad_value
@@ -261,18 +263,19 @@ contains
 
   !> The circular slick's splitting (slick_axis): oil particles (phase 1, their fields
   !> the columns of `values`, real_field_matrix's layout), the axis at x = axis; those
-  !> whose meridian area exceeds `largest` are split. Returns the `grown` particles'
-  !> fields in the same layout and their ids (room for 2n).
-  subroutine ring_split(n, columns, values, axis, largest, grown, laid, id)
+  !> whose meridian area exceeds two cells of `spacing` (m, the particles' level 0) are
+  !> split. Returns the `grown` particles' fields in the same layout and their ids (room
+  !> for 2n).
+  subroutine ring_split(n, columns, values, axis, spacing, grown, laid, id)
     integer(c_int), intent(in) :: n, columns
-    real(c_double), intent(in) :: values(n, columns), axis, largest
+    real(c_double), intent(in) :: values(n, columns), axis, spacing
     integer(c_int), intent(out) :: grown, id(2 * n)
     real(c_double), intent(out) :: laid(2 * n, columns)
     type(particle_set) :: particles
     integer :: splits
     call allocate_particles(particles, [int(n)], 1)
     call set_real_field_matrix(particles, values)
-    call split_rings(particles, 1, 1, real(axis, wp), real(largest, wp), splits)
+    call split_rings(particles, 1, 1, real(axis, wp), real(spacing, dp), splits)
     grown = particles%count
     call real_field_matrix(particles, laid)
     id = 0
@@ -336,9 +339,11 @@ contains
   !> those below it merged 4 at a time. Returns the particles after it (`counts(1)` of
   !> them, room for 4n: their fields in the same layout, their levels and ids the columns
   !> of `labels`), the merges (counts(2)) and the kinetic energy they took (J per m).
-  subroutine level_change(n, columns, values, level, spacing, levels, floor_height, coarsen, &
+  !> mode(1) /= 0: merge (else split); mode(2) /= 0: the particles are rings about the
+  !> axis x = 0.
+  subroutine level_change(n, columns, values, level, spacing, levels, floor_height, mode, &
                           laid, labels, counts, energy_lost)
-    integer(c_int), intent(in) :: n, columns, levels, level(n), coarsen
+    integer(c_int), intent(in) :: n, columns, levels, level(n), mode(2)
     real(c_double), intent(in) :: values(n, columns), spacing, floor_height(levels)
     real(c_double), intent(out) :: laid(4 * n, columns), energy_lost
     integer(c_int), intent(out) :: labels(4 * n, 2), counts(2)
@@ -352,6 +357,7 @@ contains
     map%levels = int(levels)
     map%phase = 1
     map%spacing = real(spacing, dp)
+    if (mode(2) /= 0) map%geometry = geometry_axisymmetric
     allocate (map%floor_height(0:levels - 1, 2))
     map%floor_height(:, 1) = real(floor_height, dp)
     map%floor_height(:, 2) = real(floor_height, dp)
@@ -359,7 +365,7 @@ contains
                                       / (spacing * 2.0_dp**level(1)), dp)
     counts(2) = 0
     energy_lost = 0
-    if (coarsen /= 0) then
+    if (mode(1) /= 0) then
       call coarsen_particles(particles, 1, 1, map, changes, lost)
       counts(2) = changes
       energy_lost = lost

@@ -15,9 +15,9 @@
 !> A particle that has no image between builds is one that was further than `reach`
 !> at the build: the list's skin keeps it beyond a support of the axis until the next.
 module slick_axis
-  use slick_kinds, only: hp, wp, pi, dims
+  use slick_kinds, only: dp, hp, wp, pi, dims
   use slick_particles, only: particle_set, copy_state
-  use slick_refinement, only: split_particles
+  use slick_refinement, only: split_particles, level_spacing
   implicit none
   private
   public :: place_images, mirror_images, split_rings
@@ -70,14 +70,16 @@ contains
   end subroutine mirror_images
 
   !> Split every moving particle whose area in the meridian plane, m / (2 pi r rho),
-  !> exceeds `largest` (m2) into two of half its mass at its radius, one above the other
-  !> (the ring cut in two along its height): a ring drawn towards the axis keeps its
-  !> volume, and its section grows as r0/r past what one particle of the lattice can
-  !> stand for. `splits` counts the particles split; the set grows by as many.
-  subroutine split_rings(particles, phases, moving_phases, axis_x, largest, splits)
+  !> exceeds two cells of its level, 2 s^2 (s = spacing 2^level, m; slick_refinement),
+  !> into two of half its mass at its radius, one above the other (the ring cut in two
+  !> along its height): a ring drawn towards the axis keeps its volume, and its section
+  !> grows as r0/r past what one particle of its lattice can stand for. `splits` counts
+  !> the particles split; the set grows by as many.
+  subroutine split_rings(particles, phases, moving_phases, axis_x, spacing, splits)
     type(particle_set), intent(inout) :: particles
     integer, intent(in) :: phases, moving_phases
-    real(wp), intent(in) :: axis_x, largest
+    real(wp), intent(in) :: axis_x
+    real(dp), intent(in) :: spacing
     integer, intent(out) :: splits
     logical :: split(particles%moving)
     integer, allocatable :: source(:), half(:)
@@ -86,8 +88,8 @@ contains
     do a = 1, particles%moving
       area(a) = particles%mass(a) / (2.0_wp * real(pi, wp) * abs(real(particles%pos(a, 1), wp) &
                 - axis_x) * particles%density(a))
+      split(a) = area(a) > real(2.0_dp * level_spacing(spacing, particles%level(a))**2, wp)
     end do
-    split = area > largest
     splits = count(split)
     if (splits == 0) return
     call split_particles(particles, phases, moving_phases, split, 1, source, half)

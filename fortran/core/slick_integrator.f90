@@ -158,7 +158,7 @@ contains
       end if
       if (state%axis_images > 0) then
         call split_rings(p, state%phases%count, moving_phase_count(state%phases), &
-                         state%model%axis_x, state%model%axis_split_area, splits)
+                         state%model%axis_x, state%levels%spacing, splits)
         if (splits > 0) call fit_work_space(state)
       end if
     end associate

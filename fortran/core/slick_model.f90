@@ -51,7 +51,6 @@ module slick_model
     integer :: geometry = geometry_planar
     real(wp) :: axis_x = 0.0_wp               !< m, x of the axis (axisymmetric)
     real(wp) :: axis_park = 0.0_wp            !< m, where unused axis images wait (slick_axis)
-    real(wp) :: axis_split_area = huge(1.0_wp) !< m2, a particle's largest meridian area
   end type sph_model
 
 end module slick_model

@@ -32,6 +32,7 @@
 module slick_refinement
   use slick_kinds, only: dp, hp, wp, dims
   use slick_particles, only: particle_set, remap_particles, merge_particles
+  use slick_geometry, only: geometry_planar, section_measure
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
@@ -50,6 +51,10 @@ module slick_refinement
     integer :: levels = 1                      !< levels 0..levels - 1
     integer :: base = 0                        !< the level of particle_spacing
     integer :: phase = 0                       !< the phase laid in levels (the water)
+    !> What a particle stands for (slick_geometry) and the axis's x (m): a split shares
+    !> its mass out by its daughters' measures, a merge keeps the section's mass.
+    integer :: geometry = geometry_planar
+    real(dp) :: axis_x = 0.0_dp
     real(dp) :: spacing = 0.0_dp               !< m, level 0's spacing
     real(dp) :: near_low = 0.0_dp, near_high = 0.0_dp   !< m, the column's region in x
     !> m above the tank bottom, (0:levels - 1, 2): each band level's floor in the
@@ -235,7 +240,7 @@ contains
     logical :: split(particles%moving)
     integer, allocatable :: source(:), daughter(:)
     integer :: a, k, d
-    real(dp) :: side
+    real(dp) :: side, mother_measure
     do a = 1, particles%moving
       associate (x => real(particles%pos(a, 1), dp), y => real(particles%pos(a, dims), dp))
         if (particles%phase(a) == map%phase) then
@@ -251,12 +256,16 @@ contains
     do k = 1, particles%moving
       if (.not. split(source(k))) cycle
       ! Daughter bits: component d of its offset is +s/4 where bit d - 1 is set, else -s/4.
+      ! Each daughter's share of the mass is its measure's (a quarter in a planar section;
+      ! in proportion to its radius on rings, so each daughter has the same section mass).
       side = level_spacing(map%spacing, particles%level(k))
+      mother_measure = section_measure(map%geometry, real(particles%pos(k, 1), dp) - map%axis_x)
       do d = 1, dims
         particles%pos(k, d) = particles%pos(k, d) &
                               + real(merge(0.25_dp, -0.25_dp, btest(daughter(k), d - 1)) * side, hp)
       end do
-      particles%mass(k) = particles%mass(k) / real(2**dims, wp)
+      particles%mass(k) = real(real(particles%mass(k), dp) * section_measure(map%geometry, &
+        real(particles%pos(k, 1), dp) - map%axis_x) / (2**dims * mother_measure), wp)
       particles%smoothing_length(k) = 0.5_wp * particles%smoothing_length(k)
       if (allocated(particles%smoothing_length_half)) &
         particles%smoothing_length_half(k) = 0.5_wp * particles%smoothing_length_half(k)
@@ -326,7 +335,8 @@ contains
         momentum(d) = sum(mass * real(particles%vel(members, d), dp))
       end do
       energy_lost = energy_lost - 0.5_dp * sum(momentum**2) / total
-      call merge_particles(particles, members)
+      call merge_particles(particles, members, section_measure(map%geometry, &
+        real(particles%pos(members, 1), dp) - map%axis_x))
     end subroutine merge_group
 
   end subroutine coarsen_particles

@@ -80,7 +80,6 @@ contains
     if (model%geometry == geometry_axisymmetric) then
       model%axis_x = real(case%scene%column_centre, wp)
       model%axis_park = real(park_distance(case), wp)
-      model%axis_split_area = real(2.0_dp * case%scene%particle_spacing**2, wp)
     end if
   end function build_model
 
@@ -103,6 +102,8 @@ contains
     map%levels = scene_levels(case)
     map%spacing = case%scene%finest_spacing
     map%phase = findloc(phases%name(1:phases%count), moving_water, 1)
+    map%geometry = geometry_id(case%scene%geometry)
+    map%axis_x = case%scene%column_centre
     allocate (map%floor_height(0:map%levels - 1, 2))
     map%floor_height = huge(1.0_dp)
     map%floor_height(map%levels - 1, :) = 0.0_dp
@@ -298,11 +299,13 @@ contains
   end function column_base
 
   !> How close to the axis of the circular slick a moving particle must be to need an
-  !> image at the scene's start, in m: a support plus the neighbour list's skin.
+  !> image at the scene's start, in m: a support of the coarsest level plus the neighbour
+  !> list's skin.
   pure real(dp) function axis_reach(case)
     type(case_config), intent(in) :: case
     axis_reach = (1.0_dp + case%sph%neighbour_skin) * kernel_support_factor &
-                 * case%sph%smoothing_ratio * case%scene%particle_spacing
+                 * case%sph%smoothing_ratio * case%scene%particle_spacing &
+                 * 2.0_dp**(case%scene%water_levels - 1)
   end function axis_reach
 
   !> Where the axis's unused image slots wait (m behind the axis and below the bottom):
