@@ -11,7 +11,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import field_of, particle_matrix, run_executable, write_case
+from conftest import ROOT, field_of, particle_matrix, run_executable, write_case
 from pyslick.result import read_table
 import pyslick
 
@@ -193,6 +193,7 @@ def test_a_tank_in_levels_stays_at_rest(executable, tmp_path):
         assert before > 0 and abs(after - before) <= 1e-12 * before
 
 
+@pytest.mark.slow
 def test_a_tank_of_rings_in_levels_stays_at_rest(executable, tmp_path):
     # The same film and water as rings about an axis 0.96 m from the wall: the levels'
     # lattices, their rings' masses and the images of each level beside the axis hold
@@ -578,6 +579,30 @@ def test_the_layer_criterion_splits_the_thin_oil_and_keeps_each_phase_mass(execu
     oil = fields["phase"] == 1
     assert (fields["level"][oil] == 0).sum() > 20          # the oil itself is split
     for phase in np.unique(start.particles["phase"]):
+        assert run.particles["mass"][run.particles["phase"] == phase].sum() == pytest.approx(
+            start.particles["mass"][start.particles["phase"] == phase].sum(), rel=1e-12)
+
+
+@pytest.mark.slow
+def test_the_circular_slick_in_levels_splits_its_rings_merges_and_keeps_each_phase_mass(
+        tmp_path):
+    # The shipped circular slick at dx = 0.08 m in two levels (its tank 6.08 m, a whole
+    # number of the coarse spacing) to 4 s (4.9 t_f): rings drawn to the axis are split
+    # and water sinking out of the top band is merged, each counted once.
+    case = pyslick.Case.load(ROOT / "cases" / "circular.nml")
+    common = dict(particle_spacing=0.08, tank_length=6.58, water_levels=2, quiet=True,
+                  output_root=str(tmp_path))
+    start = pyslick.run(case, end_time=1.0e-3, run_name="start", **common)
+    run = pyslick.run(case, end_time=4.0, run_name="levels", **common)
+    summary = run.summary
+    assert summary["status"] == "completed"
+    assert summary["ring_splits"] > 10 and summary["level_merges"] > 0
+    # A ring split makes two particles of one, a level's split 2^dims, a merge one of 2^dims.
+    grown = (sum(summary["particles_per_level"]) - sum(start.summary["particles_per_level"]))
+    assert grown == summary["ring_splits"] + 3 * (summary["level_splits"]
+                                                  - summary["level_merges"])
+    # The oil and the water (the axis's images are copies of them).
+    for phase in (1, 2):
         assert run.particles["mass"][run.particles["phase"] == phase].sum() == pytest.approx(
             start.particles["mass"][start.particles["phase"] == phase].sum(), rel=1e-12)
 

@@ -20,7 +20,7 @@ module slick_axis
   use slick_refinement, only: split_particles, level_spacing
   implicit none
   private
-  public :: place_images, mirror_images, split_rings
+  public :: place_images, mirror_images, split_rings, grown_rings, split_in_height
 
 contains
 
@@ -69,31 +69,54 @@ contains
     end do
   end subroutine mirror_images
 
-  !> Split every moving particle whose area in the meridian plane, m / (2 pi r rho),
-  !> exceeds two cells of its level, 2 s^2 (s = spacing 2^level, m; slick_refinement),
-  !> into two of half its mass at its radius, one above the other (the ring cut in two
-  !> along its height): a ring drawn towards the axis keeps its volume, and its section
-  !> grows as r0/r past what one particle of its lattice can stand for. `splits` counts
-  !> the particles split; the set grows by as many.
+  !> Split every moving particle whose ring has grown (grown_rings) in two along its
+  !> height (split_in_height); `splits` counts the particles split.
   subroutine split_rings(particles, phases, moving_phases, axis_x, spacing, splits)
     type(particle_set), intent(inout) :: particles
     integer, intent(in) :: phases, moving_phases
     real(wp), intent(in) :: axis_x
     real(dp), intent(in) :: spacing
     integer, intent(out) :: splits
+    call split_in_height(particles, phases, moving_phases, axis_x, &
+                         grown_rings(particles, axis_x, spacing), splits)
+  end subroutine split_rings
+
+  !> The rings' criterion, one mark per moving particle: its area in the meridian plane,
+  !> m / (2 pi r rho), exceeds two cells of its level, 2 s^2 (s = spacing 2^level, m;
+  !> slick_refinement). A ring drawn towards the axis keeps its volume, and its section
+  !> grows as r0/r past what one particle of its lattice can stand for.
+  pure function grown_rings(particles, axis_x, spacing) result(split)
+    type(particle_set), intent(in) :: particles
+    real(wp), intent(in) :: axis_x
+    real(dp), intent(in) :: spacing
     logical :: split(particles%moving)
+    integer :: a
+    do a = 1, particles%moving
+      split(a) = meridian_area(particles, a, axis_x) &
+                 > real(2.0_dp * level_spacing(spacing, particles%level(a))**2, wp)
+    end do
+  end function grown_rings
+
+  !> The ring's split: each moving particle marked `split` becomes two of half its mass
+  !> at its radius, one above the other, a quarter of its section's side from its centre
+  !> (the ring cut in two along its height); `splits` counts the particles split; the set
+  !> grows by as many.
+  subroutine split_in_height(particles, phases, moving_phases, axis_x, split, splits)
+    type(particle_set), intent(inout) :: particles
+    integer, intent(in) :: phases, moving_phases
+    real(wp), intent(in) :: axis_x
+    logical, intent(in) :: split(:)
+    integer, intent(out) :: splits
     integer, allocatable :: source(:), half(:)
     integer :: a, k
     real(wp) :: area(particles%moving)
-    do a = 1, particles%moving
-      area(a) = particles%mass(a) / (2.0_wp * real(pi, wp) * abs(real(particles%pos(a, 1), wp) &
-                - axis_x) * particles%density(a))
-      split(a) = area(a) > real(2.0_dp * level_spacing(spacing, particles%level(a))**2, wp)
-    end do
     splits = count(split)
     if (splits == 0) return
+    do a = 1, particles%moving
+      area(a) = meridian_area(particles, a, axis_x)
+    end do
     call split_particles(particles, phases, moving_phases, split, 1, source, half)
-    ! The lower half (0) and the upper (1), a quarter of the section's side from its centre.
+    ! The lower half (0) and the upper (1).
     do k = 1, particles%moving
       a = source(k)
       if (.not. split(a)) cycle
@@ -101,6 +124,15 @@ contains
       particles%pos(k, dims) = particles%pos(k, dims) &
                                + real((2 * half(k) - 1) * 0.25_wp * sqrt(area(a)), hp)
     end do
-  end subroutine split_rings
+  end subroutine split_in_height
+
+  !> Particle a's area in the meridian plane, m / (2 pi r rho) (m2).
+  pure real(wp) function meridian_area(particles, a, axis_x)
+    type(particle_set), intent(in) :: particles
+    integer, intent(in) :: a
+    real(wp), intent(in) :: axis_x
+    meridian_area = particles%mass(a) / (2.0_wp * real(pi, wp) &
+                    * abs(real(particles%pos(a, 1), wp) - axis_x) * particles%density(a))
+  end function meridian_area
 
 end module slick_axis

@@ -9,8 +9,9 @@ module slick_integrator
   use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
                              equation_of_state, compute_rates
   use slick_boundary, only: plane_set, collide_particle
-  use slick_axis, only: place_images, mirror_images, split_rings
-  use slick_refinement, only: level_map, refine_particles, coarsen_particles, follow_layer
+  use slick_axis, only: place_images, mirror_images, grown_rings, split_in_height
+  use slick_refinement, only: level_map, finer_than_theirs, split_into_finer_level, &
+                              coarsen_particles, follow_layer
   implicit none
   private
   public :: solver_state, integrator_euler, integrator_symplectic_euler, integrator_leapfrog
@@ -46,8 +47,9 @@ module slick_integrator
     integer :: step = 0                  !< steps taken
     integer :: collisions = 0            !< particle-plane impacts so far
     !> The levels' splits and merges so far (particles split, particles made by a
-    !> merge) and the kinetic energy the merges took (J, per m of section in 2D).
-    integer :: splits = 0, merges = 0
+    !> merge), the kinetic energy the merges took (J, per m of section in 2D), and the
+    !> rings the axis's criterion split (rearrange_particles counts them all).
+    integer :: splits = 0, merges = 0, ring_splits = 0
     real(dp) :: merge_energy_lost = 0.0_dp
     !> The phase of the circular slick's axis images (0 without it), and whether its
     !> slots ran short at the last build of the neighbour list.
@@ -76,6 +78,7 @@ contains
     state%collisions = 0
     state%splits = 0
     state%merges = 0
+    state%ring_splits = 0
     state%merge_energy_lost = 0.0_dp
     state%axis_images = phase_acting_as(state%phases, interaction_axis)
   end subroutine start_solver
@@ -133,21 +136,25 @@ contains
   end subroutine refresh_pressure
 
   !> At a build of the neighbour list, the particles split and merged where the scene's
-  !> criteria mark them (docs/model.md): the levels' bands or the layer's thickness
-  !> (split above a level's band, merged below it), then the rings' area beside the axis
-  !> of the circular slick; the run's counts of the levels' splits and merges, and the
-  !> kinetic energy the merges took, kept here. The work arrays follow the new count.
+  !> criteria mark them (docs/model.md): each criterion marks particles, and a split
+  !> stencil or the merge acts on the marks. The levels' bands or the layer's thickness
+  !> (finer_than_theirs: split into the finer level; below a band, merged into the
+  !> coarser), then the rings' area beside the axis of the circular slick (grown_rings:
+  !> cut in two along the height). The run's counts of the splits and merges, and the
+  !> kinetic energy the merges took, are kept here only. The work arrays follow the new
+  !> count.
   subroutine rearrange_particles(state)
     type(solver_state), intent(inout) :: state
-    integer :: splits, merges
+    integer :: splits, merges, moving_phases
     real(dp) :: energy_lost
+    moving_phases = moving_phase_count(state%phases)
     associate (p => state%particles)
       if (state%levels%levels > 1) then
         if (state%levels%layer_particles > 0) call follow_layer(state%levels, p)
-        call refine_particles(p, state%phases%count, moving_phase_count(state%phases), &
-                              state%levels, splits)
-        call coarsen_particles(p, state%phases%count, moving_phase_count(state%phases), &
-                               state%levels, merges, energy_lost)
+        call split_into_finer_level(p, state%phases%count, moving_phases, state%levels, &
+                                    finer_than_theirs(p, state%levels), splits)
+        call coarsen_particles(p, state%phases%count, moving_phases, state%levels, merges, &
+                               energy_lost)
         state%splits = state%splits + splits
         state%merges = state%merges + merges
         state%merge_energy_lost = state%merge_energy_lost + energy_lost
@@ -157,8 +164,9 @@ contains
         end if
       end if
       if (state%axis_images > 0) then
-        call split_rings(p, state%phases%count, moving_phase_count(state%phases), &
-                         state%model%axis_x, state%levels%spacing, splits)
+        call split_in_height(p, state%phases%count, moving_phases, state%model%axis_x, &
+                             grown_rings(p, state%model%axis_x, state%levels%spacing), splits)
+        state%ring_splits = state%ring_splits + splits
         if (splits > 0) call fit_work_space(state)
       end if
     end associate

@@ -36,7 +36,8 @@ module slick_refinement
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
-  public :: refine_particles, coarsen_particles, follow_layer, layer_floor
+  public :: refine_particles, finer_than_theirs, split_into_finer_level
+  public :: coarsen_particles, follow_layer, layer_floor
 
   !> Where each level belongs. Level k has the spacing `spacing` 2^k; the scene is laid
   !> at level `base` (particle_spacing) and the coarser ones, the levels below base
@@ -228,19 +229,25 @@ contains
     end do
   end subroutine split_particles
 
-  !> Split every moving water particle that stands above its level's band or in a
-  !> finer bin of the layer criterion, and every oil particle coarser than its bin's
-  !> layer level, into the 2^dims particles of the next finer level (its cell's quarters
-  !> in 2D); `splits` counts the particles split.
+  !> Split the particles the levels' criteria mark (finer_than_theirs) into the 2^dims
+  !> particles of the next finer level; `splits` counts the particles split.
   subroutine refine_particles(particles, phases, moving_phases, map, splits)
     type(particle_set), intent(inout) :: particles
     integer, intent(in) :: phases, moving_phases
     type(level_map), intent(in) :: map
     integer, intent(out) :: splits
+    call split_into_finer_level(particles, phases, moving_phases, map, &
+                                finer_than_theirs(particles, map), splits)
+  end subroutine refine_particles
+
+  !> The levels' criteria, one mark per moving particle: water above its level's band
+  !> or in a finer bin of the layer criterion, and oil coarser than its bin's layer
+  !> level.
+  pure function finer_than_theirs(particles, map) result(split)
+    type(particle_set), intent(in) :: particles
+    type(level_map), intent(in) :: map
     logical :: split(particles%moving)
-    integer, allocatable :: source(:), daughter(:)
-    integer :: a, k, d
-    real(dp) :: side, mother_measure
+    integer :: a
     do a = 1, particles%moving
       associate (x => real(particles%pos(a, 1), dp), y => real(particles%pos(a, dims), dp))
         if (particles%phase(a) == map%phase) then
@@ -250,6 +257,20 @@ contains
         end if
       end associate
     end do
+  end function finer_than_theirs
+
+  !> The split of a particle into the next finer level: each moving particle marked
+  !> `split` becomes the 2^dims particles of its cell's square stencil (its quarters in
+  !> 2D), in the map's geometry; `splits` counts the particles split.
+  subroutine split_into_finer_level(particles, phases, moving_phases, map, split, splits)
+    type(particle_set), intent(inout) :: particles
+    integer, intent(in) :: phases, moving_phases
+    type(level_map), intent(in) :: map
+    logical, intent(in) :: split(:)
+    integer, intent(out) :: splits
+    integer, allocatable :: source(:), daughter(:)
+    integer :: k, d
+    real(dp) :: side, mother_measure
     splits = count(split)
     if (splits == 0) return
     call split_particles(particles, phases, moving_phases, split, 2**dims - 1, source, daughter)
@@ -271,7 +292,7 @@ contains
         particles%smoothing_length_half(k) = 0.5_wp * particles%smoothing_length_half(k)
       particles%level(k) = particles%level(k) - 1
     end do
-  end subroutine refine_particles
+  end subroutine split_into_finer_level
 
   !> Merge the moving particles of the map's phase that stand below their level's band,
   !> 2^dims at a time, each into one particle of the next coarser level (the module's

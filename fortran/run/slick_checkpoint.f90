@@ -27,7 +27,7 @@ module slick_checkpoint
   public :: checkpoint_file
 
   character(len=*), parameter :: checkpoint_file = 'checkpoint.bin'
-  character(len=*), parameter :: magic = 'pyslick checkpoint v5'
+  character(len=*), parameter :: magic = 'pyslick checkpoint v6'
   integer, parameter :: precision_length = 8
 
 contains
@@ -88,8 +88,8 @@ contains
       associate (p => state%particles, pairs => state%pairs)
         write (unit, iostat=ios, iomsg=io_message) magic, precision, len(fingerprint), &
           fingerprint, p%count, p%moving, p%first, p%last, state%step, state%collisions, &
-          state%splits, state%merges, state%merge_energy_lost, size(series, 1), &
-          size(series, 2), state%time_step
+          state%splits, state%merges, state%ring_splits, state%merge_energy_lost, &
+          size(series, 1), size(series, 2), state%time_step
         if (ios == 0) call write_fields(unit, p, ios, io_message)
         if (ios == 0) write (unit, iostat=ios, iomsg=io_message) pairs%bands, pairs%builds, &
           pairs%support_built, pairs%skin, pairs%pos_built
@@ -160,7 +160,8 @@ contains
     end if
     allocate (character(len=length) :: stored)
     read (unit, iostat=ios) stored, count, moving, first, last, state%step, state%collisions, &
-      state%splits, state%merges, state%merge_energy_lost, rows, columns, time_step
+      state%splits, state%merges, state%ring_splits, state%merge_energy_lost, rows, columns, &
+      time_step
     if (ios /= 0) then
       call refuse('it is damaged (too short)')
       return

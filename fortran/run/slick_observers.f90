@@ -39,6 +39,7 @@ module slick_observers
     integer :: neighbour_builds = 0          !< how often the neighbour list was rebuilt
     integer :: level_splits = 0              !< particles the levels split
     integer :: level_merges = 0              !< particles the levels' merges made
+    integer :: ring_splits = 0               !< rings the axis's criterion split
     real(dp) :: merge_energy_lost = 0.0_dp   !< J (per m in 2D), the merges' kinetic energy
     !> One row per stored step, the columns of series_names; series_rows of them.
     real(dp), allocatable :: series(:, :)

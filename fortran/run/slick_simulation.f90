@@ -339,6 +339,7 @@ contains
     record%neighbour_builds = state%pairs%builds
     record%level_splits = state%splits
     record%level_merges = state%merges
+    record%ring_splits = state%ring_splits
     record%merge_energy_lost = state%merge_energy_lost
     if (record%profile_rows == 0) then
       call store_profile(watch, case, state, record)
@@ -476,7 +477,7 @@ contains
   function summary_of(case, record) result(entries)
     type(case_config), intent(in) :: case
     type(run_record), intent(in) :: record
-    type(summary_entry) :: entries(53)
+    type(summary_entry) :: entries(54)
     character(len=16) :: wait_policy
     integer :: last, length, found, k
     real(dp), allocatable :: per_level(:)
@@ -569,6 +570,7 @@ contains
                              buoyancy_velocity(case) / water_sound_speed(case))
     entries(53) = real_entry('water_compression', water_compression(case))
     if (case%scene%water /= 'moving') entries(53)%value = 'null'
+    entries(54) = integer_entry('ring_splits', record%ring_splits)
   end function summary_of
 
   pure type(summary_entry) function text_entry(key, value) result(entry)
