@@ -156,3 +156,12 @@ def test_the_reference_cites_no_dated_note():
     citing = [str(path.relative_to(ROOT)) for path in reference + code
               if path.name != "test_house.py" and "docs/notes/" in path.read_text()]
     assert not citing, citing
+
+
+def test_only_the_geometry_and_the_case_checks_ask_which_geometry_it_is():
+    # Elsewhere a geometry is what its traits (slick_geometry's geometries) and its pair
+    # weights (GEOMETRIES) say, so a new one is a row, not a search for the tests.
+    asked = re.compile(r"(==|/=)\s*geometry_\w+|geometry_(planar|axisymmetric)\s*(==|/=)", re.I)
+    sources = sorted(FORTRAN.glob("*/*.f90")) + sorted(FORTRAN.glob("*/*.fypp"))
+    asking = {path.name for path in sources if asked.search(path.read_text())}
+    assert asking == {"slick_case.fypp"}, asking

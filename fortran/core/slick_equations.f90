@@ -28,7 +28,7 @@ module slick_equations
                               field_volume, field_kinematic_viscosity, field_viscosity, &
                               field_abscissa, field_velocity, sum_drho, sum_pressure, &
                               sum_force, sum_moment
-  use slick_geometry, only: geometry_planar, geometry_axisymmetric, section_measure
+  use slick_geometry, only: geometries, section_measure
   use slick_hydrostatic_split, only: rest_state
   use slick_tait, only: tait_pressure, tait_sound_speed
   implicit none
@@ -304,7 +304,7 @@ contains
     end do
     !$omp end do
     if (allocated(rates%shift)) call shift_particles(model, particles, pairs, rates)
-    if (model%geometry == geometry_axisymmetric .and. model%variable_smoothing) &
+    if (geometries(model%geometry)%section_smoothing .and. model%variable_smoothing) &
       call meridian_smoothing_rate(model, particles, rates)
     !$omp end parallel
 
@@ -407,7 +407,7 @@ contains
     integer, intent(in) :: a
     ! A planar section's measure is 1: its mass as it is, without a call to the geometry
     ! per particle and step.
-    if (model%geometry == geometry_planar) then
+    if (geometries(model%geometry)%unit_measure) then
       pair_mass_of = particles%mass(a)
     else
       pair_mass_of = particles%mass(a) / real(section_measure(model%geometry, &

@@ -13,7 +13,7 @@ module slick_simulation
   use slick_case, only: case_config, write_case, effective_gravity, reduced_gravity_fraction, &
                         scene_levels, buoyancy_velocity, water_sound_speed, water_compression
   use slick_fay, only: paper_fay_diameter, planar_fay_diameter
-  use slick_geometry, only: geometry_id, geometry_planar
+  use slick_geometry, only: geometry_id, geometries
   use slick_particles, only: particle_set
   use slick_scene, only: build_model, build_phases, build_particles, build_planes, &
                          build_level_map
@@ -357,15 +357,15 @@ contains
       record%fay_planar = planar_fay_diameter(t, s%column_width, s%column_height, &
                                               reduced_gravity_fraction(case), case%fluid%gravity)
     end associate
-    ! The law of the scene's geometry: a floating slick's 2D section spreads by the planar
-    ! law, the circular slick by the axisymmetric one; the paper's rigid plane keeps the
-    ! paper's comparison, the axisymmetric law of its cylinder.
-    if (case%scene%water == 'moving' .and. &
-        geometry_id(case%scene%geometry) == geometry_planar) then
-      record%fay_law = 'planar'
+    ! The law of the scene's geometry on moving water (a floating slick's 2D section
+    ! spreads by the planar law, the circular slick by the axisymmetric one); the paper's
+    ! rigid plane keeps the paper's comparison, the axisymmetric law of its cylinder.
+    record%fay_law = 'axisymmetric'
+    if (case%scene%water == 'moving') &
+      record%fay_law = geometries(geometry_id(case%scene%geometry))%spreading_law
+    if (record%fay_law == 'planar') then
       record%fay_final = record%fay_planar
     else
-      record%fay_law = 'axisymmetric'
       record%fay_final = record%fay_axisymmetric
     end if
   end subroutine close_record

@@ -10,7 +10,7 @@ module slick_scene
                           interaction_axis, moving_phase_count
   use slick_particles, only: particle_set, allocate_particles
   use slick_boundary, only: plane_set, make_planes
-  use slick_geometry, only: geometry_id, geometry_axisymmetric, section_measure
+  use slick_geometry, only: geometry_id, geometries, section_measure
   use slick_tait, only: tait_density, tait_sound_speed, tait_pressure, tait_hydrostatic
   use slick_kernels, only: kernel_id, kernel_support_factor, lattice_moment
   use slick_hydrostatic_split, only: split_water, tabulate_rest_column
@@ -36,7 +36,7 @@ module slick_scene
     real(dp) :: g = 0                      !< m/s2, the gravity of the rest state
     logical :: hydrostatic = .false.       !< start from the pressure at rest (else rest density)
     logical :: halved = .false.            !< the half beside a symmetry plane
-    logical :: circular = .false.          !< the axisymmetric geometry's meridian plane
+    logical :: axis = .false.              !< the symmetry line is the geometry's axis (images)
     integer :: oil_rows = 0, water_columns = 0, water_rows = 0, layers = 0
     integer :: pass = 0
     integer, allocatable :: counts(:)      !< particles of each phase laid so far
@@ -77,7 +77,7 @@ contains
     ! The symmetry plane x = column_centre, the fluid on its +x side.
     if (case%scene%symmetry) model%symmetry_normal(1) = 1.0_wp
     model%geometry = geometry_id(case%scene%geometry)
-    if (model%geometry == geometry_axisymmetric) then
+    if (geometries(model%geometry)%axis) then
       model%axis_x = real(case%scene%column_centre, wp)
       model%axis_park = real(park_distance(case), wp)
     end if
@@ -237,7 +237,7 @@ contains
                        f%water_viscosity)
         call add_phase(phases, 'wall', .false., f%water_density, p%eos_b, p%eos_gamma, &
                        f%water_viscosity, fixed_as=interaction_wall)
-        if (geometry_id(case%scene%geometry) == geometry_axisymmetric) then
+        if (geometries(geometry_id(case%scene%geometry))%axis) then
           call add_phase(phases, 'axis', .false., f%water_density, p%eos_b, p%eos_gamma, &
                          f%water_viscosity, fixed_as=interaction_axis)
         else if (case%scene%symmetry) then
@@ -390,7 +390,7 @@ contains
     layout%g = rest_gravity(case)
     layout%hydrostatic = case%sph%initial_pressure == 'hydrostatic'
     layout%halved = case%scene%symmetry
-    layout%circular = geometry_id(case%scene%geometry) == geometry_axisymmetric
+    layout%axis = geometries(geometry_id(case%scene%geometry))%axis
     ! The tank's (or the half tank's) left edge. On the plane the half column is laid
     ! from the symmetry plane: nint(column_width / (2 dx)) columns, so an odd number of
     ! columns in the whole column rounds its half up (docs/model.md).
@@ -497,7 +497,7 @@ contains
     allocate (xe(0), ye(0))  ! (so gfortran 12 does not warn of the descriptors)
     coarsest = layout%levels%levels - 1
     xe = lattice_x(case, coarsest)
-    if (.not. (layout%halved .and. .not. layout%circular)) &
+    if (.not. (layout%halved .and. .not. layout%axis)) &
       xe = mirrored_edges(xe, layout%layers, .true.)
     xe = mirrored_edges(xe, layout%layers, .false.)
     ! (The lattices below the oil's base are the same at every x.)
@@ -505,7 +505,7 @@ contains
     call wall_cells(phases, layout, particles, 3, xe, ye(1:layout%layers + 1), coarsest)
     call wall_columns(case, phases, layout, particles, 3, .not. layout%halved, .true.)
     if (.not. layout%halved) return
-    if (layout%circular) then
+    if (layout%axis) then
       do i = 1, image_slots(case, layout)
         call put(phases, layout, particles, 4, layout%low - park_distance(case), &
                  -park_distance(case), -1.0_dp, layout%levels%base, layout%dx**dims)
