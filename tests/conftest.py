@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 from pathlib import Path
 
@@ -12,6 +13,13 @@ import pytest
 # Importing the editable install rebuilds ./build (executable included) when a source
 # changed, so the tests never run a stale slick_sph.
 import pyslick  # noqa: F401
+
+# A test run started in the background of a non-interactive shell starts with SIGINT
+# ignored, and so would every solver it starts (an ignored signal stays ignored across
+# exec, and the solver keeps it so): the interruption tests need Ctrl-C as a terminal
+# gives it.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parent.parent
 
