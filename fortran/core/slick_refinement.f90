@@ -12,23 +12,27 @@
 !> (water that rises towards the slick) is split into 2^dims particles of the next
 !> finer level on the square stencil of its
 !> cell (Vacondio et al. 2013's square pattern without a centre particle: the daughters
-!> stand where the finer lattice has its particles), each with its mass over 2^dims, h
-!> halved, and its mother's velocity, density and pressure. Mass and momentum are kept
-!> exactly (to round-off), and so is the kinetic energy.
+!> stand where the finer lattice has its particles), each with its share of the mass by
+!> its measure (slick_geometry: 1/2^dims in a planar section, in proportion to its radius
+!> on rings), h halved, and its mother's velocity, density and pressure. Mass and
+!> momentum are kept exactly (to round-off), and so is the kinetic energy.
 !>
 !> A particle found below its band (water that sinks away from the slick) is merged with
 !> the 2^dims - 1 nearest particles of its level that are below their bands too, into
 !> one particle of the next coarser level (Vacondio et al. 2016's coalescing, 2^dims
 !> at a time so that the merged particle has the coarser level's mass): mass, momentum
-!> and volume kept, the merged particle at the group's centre of mass with its
-!> momentum's velocity, h twice the group's mass-weighted mean. The kinetic energy of
+!> and volume kept, the merged particle at the section's centre of mass (the particle
+!> table's `centre` rule) with its momentum's velocity, h twice the group's mass-weighted mean. The kinetic energy of
 !> the members' motion about that mean is lost, and counted. A particle merges only
 !> where a support of the coarser level up and to either side is still below its band
 !> (`below_band`).
 !>
-!> `split_particles` is the splitting's layout, shared with the circular slick's rings
-!> (slick_axis): the copies of a split particle stand at the end of its phase's range
-!> and take new ids; the caller then makes each copy the daughter it is.
+!> Which particles to split is a criterion's (a pure function that marks them:
+!> finer_than_theirs here, grown_rings in slick_axis), how is a stencil's
+!> (split_into_finer_level here, split_in_height there); slick_integrator's
+!> rearrange_particles pairs them and keeps the counts. `split_particles` is every
+!> stencil's layout: the copies of a split particle stand at the end of its phase's
+!> range and take new ids; the stencil then makes each copy the daughter it is.
 module slick_refinement
   use slick_kinds, only: dp, hp, wp, dims
   use slick_particles, only: particle_set, remap_particles, merge_particles
