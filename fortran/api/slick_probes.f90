@@ -272,10 +272,13 @@ contains
     integer(c_int), intent(out) :: grown, id(2 * n)
     real(c_double), intent(out) :: laid(2 * n, columns)
     type(particle_set) :: particles
+    type(level_map) :: map
     integer :: splits
     call allocate_particles(particles, [int(n)], 1)
     call set_real_field_matrix(particles, values)
-    call split_rings(particles, 1, 1, real(axis, wp), real(spacing, dp), splits)
+    map%spacing = real(spacing, dp)
+    map%axis_x = real(axis, dp)
+    call split_rings(particles, 1, 1, map, splits)
     grown = particles%count
     call real_field_matrix(particles, laid)
     id = 0

@@ -17,10 +17,10 @@
 module slick_axis
   use slick_kinds, only: dp, hp, wp, pi, dims
   use slick_particles, only: particle_set, copy_state
-  use slick_refinement, only: split_particles, level_spacing
+  use slick_refinement, only: level_map, split_particles, level_spacing
   implicit none
   private
-  public :: place_images, mirror_images, split_rings, grown_rings, split_in_height
+  public :: place_images, mirror_images, split_rings
 
 contains
 
@@ -69,16 +69,18 @@ contains
     end do
   end subroutine mirror_images
 
-  !> Split every moving particle whose ring has grown (grown_rings) in two along its
-  !> height (split_in_height); `splits` counts the particles split.
-  subroutine split_rings(particles, phases, moving_phases, axis_x, spacing, splits)
+  !> Split every moving particle whose ring has grown (grown_rings: the criterion) in two
+  !> along its height (split_in_height: the stencil), the axis and the levels' spacings
+  !> those of `map`; `splits` counts the particles split.
+  subroutine split_rings(particles, phases, moving_phases, map, splits)
     type(particle_set), intent(inout) :: particles
     integer, intent(in) :: phases, moving_phases
-    real(wp), intent(in) :: axis_x
-    real(dp), intent(in) :: spacing
+    type(level_map), intent(in) :: map
     integer, intent(out) :: splits
+    real(wp) :: axis_x
+    axis_x = real(map%axis_x, wp)
     call split_in_height(particles, phases, moving_phases, axis_x, &
-                         grown_rings(particles, axis_x, spacing), splits)
+                         grown_rings(particles, axis_x, map%spacing), splits)
   end subroutine split_rings
 
   !> The rings' criterion, one mark per moving particle: its area in the meridian plane,
@@ -108,21 +110,18 @@ contains
     logical, intent(in) :: split(:)
     integer, intent(out) :: splits
     integer, allocatable :: source(:), half(:)
-    integer :: a, k
-    real(wp) :: area(particles%moving)
+    integer :: k
+    real(wp) :: area
     splits = count(split)
     if (splits == 0) return
-    do a = 1, particles%moving
-      area(a) = meridian_area(particles, a, axis_x)
-    end do
     call split_particles(particles, phases, moving_phases, split, 1, source, half)
-    ! The lower half (0) and the upper (1).
+    ! The lower half (0) and the upper (1), each still its mother's copy until here.
     do k = 1, particles%moving
-      a = source(k)
-      if (.not. split(a)) cycle
+      if (.not. split(source(k))) cycle
+      area = meridian_area(particles, k, axis_x)
       particles%mass(k) = 0.5_wp * particles%mass(k)
       particles%pos(k, dims) = particles%pos(k, dims) &
-                               + real((2 * half(k) - 1) * 0.25_wp * sqrt(area(a)), hp)
+                               + real((2 * half(k) - 1) * 0.25_wp * sqrt(area), hp)
     end do
   end subroutine split_in_height
 

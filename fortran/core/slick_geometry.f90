@@ -5,7 +5,7 @@
 !> and every sum over pairs weighs a particle with its mass over its measure; splits and
 !> merges share and keep mass by the measure. A geometry is a row of `geometries` here
 !> (what the rest of the solver asks of it: its measure, the boundary at its symmetry
-!> line, the hoop term of Eq. 5, the law a slick in it spreads by), its measure, and a
+!> line, whether Eq. 5 follows the section's area, the law a slick in it spreads by), its measure, and a
 !> row of GEOMETRIES in slick_pair_loops (its pair weights and the terms of its own,
 !> chosen before the time loop; docs/architecture.md, "Where to add").
 module slick_geometry

@@ -9,9 +9,8 @@ module slick_integrator
   use slick_equations, only: rate_set, start_scheme, evaluate_kernels, renormalise_density, &
                              equation_of_state, compute_rates
   use slick_boundary, only: plane_set, collide_particle
-  use slick_axis, only: place_images, mirror_images, grown_rings, split_in_height
-  use slick_refinement, only: level_map, finer_than_theirs, split_into_finer_level, &
-                              coarsen_particles, follow_layer
+  use slick_axis, only: place_images, mirror_images, split_rings
+  use slick_refinement, only: level_map, refine_particles, coarsen_particles, follow_layer
   implicit none
   private
   public :: solver_state, integrator_euler, integrator_symplectic_euler, integrator_leapfrog
@@ -138,9 +137,9 @@ contains
   !> At a build of the neighbour list, the particles split and merged where the scene's
   !> criteria mark them (docs/model.md): each criterion marks particles, and a split
   !> stencil or the merge acts on the marks. The levels' bands or the layer's thickness
-  !> (finer_than_theirs: split into the finer level; below a band, merged into the
-  !> coarser), then the rings' area beside the axis of the circular slick (grown_rings:
-  !> cut in two along the height). The run's counts of the splits and merges, and the
+  !> (refine_particles: split into the finer level; below a band, coarsen_particles:
+  !> merged into the coarser), then the rings' area beside the axis of the circular
+  !> slick (split_rings: cut in two along the height). The run's counts of the splits and merges, and the
   !> kinetic energy the merges took, are kept here only. The work arrays follow the new
   !> count.
   subroutine rearrange_particles(state)
@@ -151,8 +150,7 @@ contains
     associate (p => state%particles)
       if (state%levels%levels > 1) then
         if (state%levels%layer_particles > 0) call follow_layer(state%levels, p)
-        call split_into_finer_level(p, state%phases%count, moving_phases, state%levels, &
-                                    finer_than_theirs(p, state%levels), splits)
+        call refine_particles(p, state%phases%count, moving_phases, state%levels, splits)
         call coarsen_particles(p, state%phases%count, moving_phases, state%levels, merges, &
                                energy_lost)
         state%splits = state%splits + splits
@@ -164,8 +162,7 @@ contains
         end if
       end if
       if (state%axis_images > 0) then
-        call split_in_height(p, state%phases%count, moving_phases, state%model%axis_x, &
-                             grown_rings(p, state%model%axis_x, state%levels%spacing), splits)
+        call split_rings(p, state%phases%count, moving_phases, state%levels, splits)
         state%ring_splits = state%ring_splits + splits
         if (splits > 0) call fit_work_space(state)
       end if

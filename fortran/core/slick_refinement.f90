@@ -22,15 +22,17 @@
 !> one particle of the next coarser level (Vacondio et al. 2016's coalescing, 2^dims
 !> at a time so that the merged particle has the coarser level's mass): mass, momentum
 !> and volume kept, the merged particle at the section's centre of mass (the particle
-!> table's `centre` rule) with its momentum's velocity, h twice the group's mass-weighted mean. The kinetic energy of
-!> the members' motion about that mean is lost, and counted. A particle merges only
+!> table's `centre` rule) with its momentum's velocity, h twice the group's
+!> mass-weighted mean. The kinetic energy of the members' motion about that mean is
+!> lost, and counted. A particle merges only
 !> where a support of the coarser level up and to either side is still below its band
 !> (`below_band`).
 !>
 !> Which particles to split is a criterion's (a pure function that marks them:
 !> finer_than_theirs here, grown_rings in slick_axis), how is a stencil's
-!> (split_into_finer_level here, split_in_height there); slick_integrator's
-!> rearrange_particles pairs them and keeps the counts. `split_particles` is every
+!> (split_into_finer_level here, split_in_height there); refine_particles and
+!> slick_axis's split_rings pair them, and slick_integrator's rearrange_particles calls
+!> those and keeps the counts. `split_particles` is every
 !> stencil's layout: the copies of a split particle stand at the end of its phase's
 !> range and take new ids; the stencil then makes each copy the daughter it is.
 module slick_refinement
@@ -40,8 +42,7 @@ module slick_refinement
   implicit none
   private
   public :: level_map, level_spacing, target_level, split_particles
-  public :: refine_particles, finer_than_theirs, split_into_finer_level
-  public :: coarsen_particles, follow_layer, layer_floor
+  public :: refine_particles, coarsen_particles, follow_layer, layer_floor
 
   !> Where each level belongs. Level k has the spacing `spacing` 2^k; the scene is laid
   !> at level `base` (particle_spacing) and the coarser ones, the levels below base
@@ -233,8 +234,9 @@ contains
     end do
   end subroutine split_particles
 
-  !> Split the particles the levels' criteria mark (finer_than_theirs) into the 2^dims
-  !> particles of the next finer level; `splits` counts the particles split.
+  !> Split the particles the levels' criteria mark (finer_than_theirs: the criterion) into
+  !> the 2^dims particles of the next finer level (split_into_finer_level: the stencil);
+  !> `splits` counts the particles split.
   subroutine refine_particles(particles, phases, moving_phases, map, splits)
     type(particle_set), intent(inout) :: particles
     integer, intent(in) :: phases, moving_phases
