@@ -45,13 +45,17 @@ T_F = (1, 2, 3, 4, 5)
 
 def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: bool,
         far: float | None = None, near: float | None = None,
-        time_step: float | None = None, case_path: Path = CASE):
+        time_step: float | None = None, case_path: Path = CASE,
+        overrides: dict[str, str] | None = None):
     """One run of the slick of `case_path`; its Result. `time_step` (s) fixes the step
-    (by default from the case's CFL, force and viscous limits)."""
+    (by default from the case's CFL, force and viscous limits); `overrides` sets further
+    case variables by name (as `--set NAME=VALUE`), each named in the run's name."""
+    overrides = overrides or {}
     prefix = "" if case_path.resolve() == CASE else f"{case_path.stem}-"
     name = (f"{prefix}levels-{dx:g}-{levels}" + (f"-near{near:g}" if near and levels > 1 else "")
             + (f"-far{far:g}" if far and levels > 1 else "")
-            + (f"-dt{time_step:.6e}" if time_step else ""))
+            + (f"-dt{time_step:.6e}" if time_step else "")
+            + "".join(f"-{key}{value}" for key, value in sorted(overrides.items())))
     directory = root / name
     if reuse:
         try:
@@ -73,7 +77,7 @@ def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: boo
     return pyslick.run(case, quiet=True, threads=threads, particle_spacing=dx,
                        water_levels=levels, hydrostatic_split=SPLIT,
                        end_time=round(end * t_f, 3), run_name=name, output_root=str(root),
-                       **extra)
+                       **extra, **overrides)
 
 
 def measures(result) -> dict:

@@ -1,8 +1,9 @@
-"""&sph shifting: each moving particle drifts at -A h U0 grad C, C = sum_b V_b W_ab, which
-carries particles from where they crowd to where they are sparse, and not at a free
-surface. Against the sums' algebra on a lattice: a perfect lattice drifts nowhere inside,
-a displaced particle drifts back towards its site, the free surface's rows do not drift;
-and a tank at rest stays at rest."""
+"""&sph shifting: each moving particle drifts at -A U h grad C, C = sum_b V_b W_ab and U
+the largest speed of the moving particles, which carries particles from where they crowd
+to where they are sparse, and not at a free surface. Against the sums' algebra on a
+lattice: a perfect lattice drifts nowhere inside, a displaced particle drifts back
+towards its site, the free surface's rows do not drift, the drift is in proportion to U
+and nothing drifts where nothing moves; and a tank at rest stays at rest."""
 
 from __future__ import annotations
 
@@ -20,13 +21,15 @@ SHIFTING_CASE = """
 """
 
 
-def _drifts(probes, tmp_path, x, y, shifting, dx=0.02):
-    """The shifting's drift (m/s) of water particles at (x, y), after one particle of
-    oil alone far off (the probes take the phases from 1)."""
+def _drifts(probes, tmp_path, x, y, shifting, dx=0.02, speed=1.0):
+    """The shifting's drift (m/s) of water particles at rest at (x, y), after one
+    particle of oil alone far off moving at `speed` (m/s; the probes take the phases
+    from 1)."""
     case = write_case(tmp_path, SHIFTING_CASE.format(shifting=shifting), f"s{shifting}.nml")
     phase = np.r_[1, np.full(x.size, 2)].astype(np.int32)
     rho = np.full(x.size, 1000.0)
     _, rates = sph_rates(probes, case, phase, x=np.r_[1.9, x], y=np.r_[1.9, y],
+                         vx=np.r_[speed, np.zeros(x.size)],
                          mass=np.r_[850.0, rho] * dx**2, density=np.r_[850.0, rho],
                          smoothing_length=np.full(x.size + 1, 1.3 * dx))
     return rates[1:, 4:6]
@@ -40,8 +43,7 @@ def test_a_displaced_particle_drifts_back_and_the_lattice_stays(probes, tmp_path
     x[moved] += 0.2 * dx
     y[moved] += 0.1 * dx
     drift = _drifts(probes, tmp_path, x, y, 4.0)
-    # The buoyancy velocity of the case's column (1 m of oil 850 on water): U0 = sqrt(0.15 g).
-    speed = 4.0 * np.sqrt(0.15 * 9.81) * 1.3 * dx / dx  # A U0 h / dx: |drift| per unit |grad C| dx
+    speed = 4.0 * 1.0 * 1.3 * dx / dx  # A U h / dx, U = 1 m/s: |drift| per unit |grad C| dx
     back = -np.array([0.2, 0.1]) / np.hypot(0.2, 0.1)
     assert drift[moved] @ back > 0.9 * np.hypot(*drift[moved])
     assert 0.01 * speed < np.hypot(*drift[moved]) < speed
@@ -56,6 +58,10 @@ def test_a_displaced_particle_drifts_back_and_the_lattice_stays(probes, tmp_path
     assert np.all(drift[top] == 0.0)
     # Without shifting there is no drift.
     assert np.all(_drifts(probes, tmp_path, x, y, 0.0) == 0.0)
+    # The drift goes with the largest speed, and where nothing moves nothing drifts.
+    twice = _drifts(probes, tmp_path, x, y, 4.0, speed=2.0)
+    assert np.allclose(twice, 2.0 * drift, rtol=1e-12, atol=1e-14 * speed)
+    assert np.all(_drifts(probes, tmp_path, x, y, 4.0, speed=0.0) == 0.0)
 
 
 def test_shifting_on_a_jittered_lattice_drifts_towards_order(probes, tmp_path):
@@ -85,8 +91,8 @@ def test_shifting_where_the_scene_cannot_take_it_is_refused(executable, tmp_path
 def test_a_deep_tank_at_rest_stays_at_rest_with_shifting(executable, tmp_path):
     # 0.2 m of oil 980 on 3 m of water (tests/test_scaling.py's tank, its split at 3 dx),
     # 3 s: with A = 4 the water's largest speed stays under 1 % of sqrt(g h) of the 3.2
-    # m of fluid (0.022 m/s, 0.021 without shifting), its rms under twice the unshifted
-    # one (0.0056 against 0.0034 m/s), and the oil stays where it floats.
+    # m of fluid (0.025 m/s, 0.021 without shifting), its rms under twice the unshifted
+    # one (0.0048 against 0.0034 m/s), and the oil stays where it floats.
     import pyslick
     from test_scaling import TANK_AT_REST
 

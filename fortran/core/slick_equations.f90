@@ -49,6 +49,7 @@ module slick_equations
     !> shifting only): positions move at the velocity plus it.
     real(hp), allocatable :: shift(:, :)
     real(hp), allocatable :: spread(:)   !< the shifting's position divergence, work space
+    real(wp) :: shift_speed = 0.0_wp     !< m/s, A times the largest speed, this step's
     !> The pair sums of the moving particles (slick_pair_loops' PAIR_SUMS: Eq. 1's rate,
     !> the pressure part of the acceleration, the viscous part, and the kernel-gradient
     !> first moments that the CSPM correction divides the pressure part by), one column
@@ -90,7 +91,7 @@ contains
     n = particles%moving
     allocate (rates%density(n), rates%acceleration(n, dims), rates%smoothing_length(n), &
               rates%sums(pair_sum_count, n))
-    if (model%shifting_speed > 0.0_wp) allocate (rates%shift(n, dims), rates%spread(n))
+    if (model%shifting > 0.0_wp) allocate (rates%shift(n, dims), rates%spread(n))
     n = particles%count
     allocate (rates%fields(pair_field_count, n), rates%volume(n), rates%rest_weight(n))
     rates%rest_weight = 0.0_wp
@@ -319,12 +320,12 @@ contains
   end subroutine compute_rates
 
   !> Inside a parallel region: the particle shifting's drift of every moving particle
-  !> (rates%shift, m/s), -A U0 h grad C with grad C = sum_b V_b grad_a W_ab over every
+  !> (rates%shift, m/s), -A U h grad C with grad C = sum_b V_b grad_a W_ab over every
   !> partner (both fluids, the walls, the symmetry plane's particles: an interface and a
-  !> wall are inside the fluid, a free surface is not) and U0 the flow's velocity scale
-  !> (Sun et al. 2017's delta-plus SPH, -CFL Ma (2h)^2 grad C per step, is A = 4 with U0
-  !> the largest speed: over a step the particles are moved down grad C in proportion to
-  !> the way the flow goes). Cut near a free surface, where C falls for want of partners
+  !> wall are inside the fluid, a free surface is not) and U the largest speed of the
+  !> moving particles at the step's start (Sun et al. 2017's delta-plus SPH, -CFL Ma
+  !> (2h)^2 grad C per step, is A = 4: over a step the particles are moved down grad C in
+  !> proportion to the way the flow goes, and a fluid at rest is not moved). Cut near a free surface, where C falls for want of partners
   !> rather than for disorder: in full from a position divergence -sum_b V_b |x_ab|^2
   !> (dW/dr)/r of shift_inside of the lattice's, nothing below shift_outside (0.63 of it
   !> on the lattice's surface row with the cubic spline at h = 1.3 dx, 0.94 on the row
@@ -338,9 +339,14 @@ contains
     type(pair_list), intent(in) :: pairs
     type(rate_set), intent(inout) :: rates
     real(wp), parameter :: shift_outside = 0.92_wp, shift_inside = 0.98_wp
-    real(wp) :: share
+    real(wp) :: share, largest
     integer :: a, b, c, k, kind
     !$omp single
+    largest = 0.0_wp
+    do a = 1, particles%moving
+      largest = max(largest, norm2(particles%vel(a, :)))
+    end do
+    rates%shift_speed = model%shifting * largest
     rates%shift = 0.0_hp
     rates%spread = 0.0_hp
     do kind = 1, interaction_count
@@ -365,7 +371,7 @@ contains
     do a = 1, particles%moving
       share = min(max((real(rates%spread(a), wp) / model%full_spread - shift_outside) &
                       / (shift_inside - shift_outside), 0.0_wp), 1.0_wp)
-      rates%shift(a, :) = -real(share * model%shifting_speed * particles%smoothing_length(a), &
+      rates%shift(a, :) = -real(share * rates%shift_speed * particles%smoothing_length(a), &
                                 hp) * rates%shift(a, :)
     end do
     !$omp end do

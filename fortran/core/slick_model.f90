@@ -17,9 +17,9 @@ module slick_model
     real(wp) :: moment_floor = 0.25_wp        !< smallest CSPM moment divided by
     real(wp) :: density_diffusion = 0.0_wp    !< delta of the density diffusion, 0 = none
     real(wp) :: interface_diffusion = 0.0_wp  !< delta of the pressure diffusion across fluids
-    !> The particle shifting's A U0 (m/s): a moving particle drifts at -A U0 h grad C (0 =
-    !> no shifting; docs/model.md).
-    real(wp) :: shifting_speed = 0.0_wp
+    !> The particle shifting's A: a moving particle drifts at -A U h grad C, U the largest
+    !> speed of the moving particles (0 = no shifting; docs/model.md).
+    real(wp) :: shifting = 0.0_wp
     !> The position divergence div r = -sum_b V_b |x_ab|^2 (dW/dr)/r of a particle
     !> inside the fluid on the lattice (dims times the lattice's moment): where a
     !> particle's is less, a free surface is near and its shift is cut.

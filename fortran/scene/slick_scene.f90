@@ -4,7 +4,7 @@
 module slick_scene
   use slick_kinds, only: dp, hp, wp, dims
   use slick_case, only: case_config, effective_gravity, draft_of, water_level, refinements, &
-                        scene_levels, buoyancy_velocity
+                        scene_levels
   use slick_model, only: sph_model
   use slick_phases, only: phase_table, add_phase, interaction_wall, interaction_symmetry, &
                           interaction_axis, moving_phase_count
@@ -59,7 +59,7 @@ contains
     model%moment_floor = real(case%sph%cspm_moment_floor, wp)
     model%density_diffusion = real(case%sph%density_diffusion, wp)
     model%interface_diffusion = real(case%sph%interface_diffusion, wp)
-    model%shifting_speed = real(case%sph%shifting * buoyancy_velocity(case), wp)
+    model%shifting = real(case%sph%shifting, wp)
     model%full_spread = real(dims * lattice_moment(kernel_id(case%sph%kernel), dims, &
                                                    case%sph%smoothing_ratio), wp)
     if (case%sph%hydrostatic_split > 0.0_dp) model%split = tabulate_rest_column( &
