@@ -41,6 +41,8 @@ MODELS = (
           "cases/cr092.nml", (0.04, 0.02, 0.01), overrides={"gravity_model": "reduced"}),
     Model("floating", "the floating slick: oil on moving water, a 2D section",
           "cases/floating.nml", (0.08, 0.04, 0.02), 5.0),
+    Model("floating_unshifted", "the floating slick without the particle shifting",
+          "cases/floating.nml", (0.08, 0.04, 0.02), 5.0, overrides={"shifting": 0.0}),
     Model("floating_levels", "the floating slick, its water in three levels of resolution",
           "cases/floating_levels.nml", (0.08, 0.04, 0.02), 5.0),
     Model("circular", "the circular slick: the same spill from a cylinder, in rings about "
