@@ -325,8 +325,9 @@ contains
   !> wall are inside the fluid, a free surface is not) and U the largest speed of the
   !> moving particles at the step's start (Sun et al. 2017's delta-plus SPH, -CFL Ma
   !> (2h)^2 grad C per step, is A = 4: over a step the particles are moved down grad C in
-  !> proportion to the way the flow goes, and a fluid at rest is not moved). Cut near a free surface, where C falls for want of partners
-  !> rather than for disorder: in full from a position divergence -sum_b V_b |x_ab|^2
+  !> proportion to the way the flow goes, and a fluid at rest, moving at its noise, hardly
+  !> at all). Cut near a free surface, where C falls for want of partners rather than
+  !> for disorder: in full from a position divergence -sum_b V_b |x_ab|^2
   !> (dW/dr)/r of shift_inside of the lattice's, nothing below shift_outside (0.63 of it
   !> on the lattice's surface row with the cubic spline at h = 1.3 dx, 0.94 on the row
   !> below, 0.95-1.0 inside a disordered fluid). Where levels meet (a partner of another
