@@ -24,6 +24,7 @@ directory to measure it again).
 from __future__ import annotations
 
 import argparse
+from typing import Any
 import json
 import sys
 from pathlib import Path
@@ -46,7 +47,7 @@ T_F = (1, 2, 3, 4, 5)
 def run(dx: float, levels: int, end: float, threads: int, root: Path, reuse: bool,
         far: float | None = None, near: float | None = None,
         time_step: float | None = None, case_path: Path = CASE,
-        overrides: dict[str, str] | None = None):
+        overrides: dict[str, Any] | None = None):
     """One run of the slick of `case_path`; its Result. `time_step` (s) fixes the step
     (by default from the case's CFL, force and viscous limits); `overrides` sets further
     case variables by name (as `--set NAME=VALUE`), each named in the run's name."""
